@@ -1,0 +1,158 @@
+cmake_minimum_required(VERSION 3.25)
+project(ngrid VERSION 0.1.0 LANGUAGES C CXX)
+
+include(CheckLanguage)
+include(FeatureSummary)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(NGRID_CUDA AUTO CACHE STRING "CUDA backend: AUTO, ON or OFF")
+set(NGRID_NCCL AUTO CACHE STRING "NCCL halo transport (needs CUDA): AUTO, ON or OFF")
+set(NGRID_VTK AUTO CACHE STRING "VTK library, used by tests to read back the VTK XML snapshots: AUTO, ON or OFF")
+option(NGRID_REPRODUCIBLE "GPU: -fmad=false, IEEE division and square root, so the GPU equals the CPU bit for bit" OFF)
+option(NGRID_TESTS "Build the GoogleTest suite" ON)
+set_property(CACHE NGRID_CUDA PROPERTY STRINGS AUTO ON OFF)
+set_property(CACHE NGRID_NCCL PROPERTY STRINGS AUTO ON OFF)
+set_property(CACHE NGRID_VTK PROPERTY STRINGS AUTO ON OFF)
+
+# The CPU never contracts a*b+c into an FMA: the results are then the same on every backend and rank count.
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(MPI REQUIRED COMPONENTS C CXX)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+set(HDF5_PREFER_PARALLEL ON)
+find_package(HDF5 COMPONENTS C)
+set_package_properties(OpenMP PROPERTIES TYPE REQUIRED PURPOSE "CPU backend threads")
+set_package_properties(MPI PROPERTIES TYPE REQUIRED PURPOSE "slabs over ranks")
+set_package_properties(tomlplusplus PROPERTIES TYPE REQUIRED PURPOSE "scene files")
+set_package_properties(CLI11 PROPERTIES TYPE REQUIRED PURPOSE "command line")
+set_package_properties(nlohmann_json PROPERTIES TYPE REQUIRED PURPOSE "summary.json and bench JSON")
+set_package_properties(HDF5 PROPERTIES TYPE RECOMMENDED PURPOSE "parallel HDF5 snapshots and checkpoints")
+
+# ---- CUDA ----
+set(NGRID_HAVE_CUDA OFF)
+if(NOT NGRID_CUDA STREQUAL "OFF")
+  if(NOT DEFINED CMAKE_CUDA_COMPILER AND EXISTS /usr/local/cuda/bin/nvcc)
+    set(CMAKE_CUDA_COMPILER /usr/local/cuda/bin/nvcc)
+  endif()
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES)
+      set(CMAKE_CUDA_ARCHITECTURES 90)
+    endif()
+    enable_language(CUDA)
+    find_package(CUDAToolkit REQUIRED)
+    set(NGRID_HAVE_CUDA ON)
+  elseif(NGRID_CUDA STREQUAL "ON")
+    message(FATAL_ERROR "NGRID_CUDA=ON but no CUDA compiler was found")
+  endif()
+endif()
+add_feature_info(CUDA NGRID_HAVE_CUDA "GPU backend (nvcc ${CMAKE_CUDA_COMPILER_VERSION}, sm_${CMAKE_CUDA_ARCHITECTURES})")
+
+set(NGRID_HAVE_NCCL OFF)
+if(NGRID_HAVE_CUDA AND NOT NGRID_NCCL STREQUAL "OFF")
+  find_path(NCCL_INCLUDE_DIR nccl.h HINTS ${CUDAToolkit_INCLUDE_DIRS} /usr/include)
+  find_library(NCCL_LIBRARY nccl HINTS ${CUDAToolkit_LIBRARY_DIR} /usr/lib/x86_64-linux-gnu)
+  if(NCCL_INCLUDE_DIR AND NCCL_LIBRARY)
+    set(NGRID_HAVE_NCCL ON)
+  elseif(NGRID_NCCL STREQUAL "ON")
+    message(FATAL_ERROR "NGRID_NCCL=ON but nccl.h / libnccl were not found")
+  endif()
+endif()
+add_feature_info(NCCL NGRID_HAVE_NCCL "NCCL halo transport on device buffers")
+
+set(NGRID_HAVE_HDF5 OFF)
+if(HDF5_FOUND AND HDF5_IS_PARALLEL)
+  set(NGRID_HAVE_HDF5 ON)
+endif()
+add_feature_info(ParallelHDF5 NGRID_HAVE_HDF5 "HDF5 + XDMF snapshots and checkpoints (parallel HDF5 ${HDF5_VERSION})")
+
+set(NGRID_HAVE_VTK OFF)
+if(NOT NGRID_VTK STREQUAL "OFF")
+  find_package(VTK COMPONENTS IOXML QUIET)
+  if(VTK_FOUND)
+    set(NGRID_HAVE_VTK ON)
+  elseif(NGRID_VTK STREQUAL "ON")
+    message(FATAL_ERROR "NGRID_VTK=ON but VTK (IOXML) was not found")
+  endif()
+endif()
+add_feature_info(VTK NGRID_HAVE_VTK "tests read the snapshots back with VTK's own XML reader")
+add_feature_info(Reproducible NGRID_REPRODUCIBLE "GPU state equals the CPU's bit for bit")
+
+# ---- version and provenance ----
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE NGRID_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git status --porcelain --untracked-files=no WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE NGRID_GIT_DIRTY OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT NGRID_GIT_COMMIT)
+  set(NGRID_GIT_COMMIT "unknown")
+elseif(NGRID_GIT_DIRTY)
+  set(NGRID_GIT_COMMIT "${NGRID_GIT_COMMIT}-dirty")
+endif()
+foreach(f NGRID_HAVE_CUDA NGRID_HAVE_NCCL NGRID_HAVE_HDF5 NGRID_REPRODUCIBLE)
+  if(${f})
+    set(${f}_BOOL true)
+  else()
+    set(${f}_BOOL false)
+  endif()
+endforeach()
+if(NGRID_REPRODUCIBLE)
+  set(NGRID_CUDA_EXTRA_FLAGS "-fmad=false -prec-div=true -prec-sqrt=true")
+else()
+  set(NGRID_CUDA_EXTRA_FLAGS "-fmad=true")
+endif()
+configure_file(src/build_info.cpp.in ${CMAKE_BINARY_DIR}/generated/build_info.cpp @ONLY)
+
+# ---- the engine library ----
+add_library(ngrid_core STATIC
+  kernels/stencil.cpp
+  kernels/cpu_ngrid.cpp
+  kernels/cpu_uniform.cpp
+  src/scene.cpp
+  src/scene_text.cpp
+  src/setup.cpp
+  src/grid_layout.cpp
+  src/recall.cpp
+  src/cpu_backend.cpp
+  src/backends.cpp
+  src/solvers.cpp
+  src/simulation.cpp
+  src/diagnostics.cpp
+  src/summary.cpp
+  src/progress.cpp
+  src/run_command.cpp
+  src/bench_command.cpp
+  io/atomic_file.cpp
+  io/vtk_writer.cpp
+  mpi/comm.cpp
+  ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
+target_include_directories(ngrid_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ngrid_core PUBLIC OpenMP::OpenMP_CXX MPI::MPI_CXX tomlplusplus::tomlplusplus CLI11::CLI11
+                                        nlohmann_json::nlohmann_json)
+target_compile_definitions(ngrid_core PUBLIC NGRID_HAVE_CUDA=$<BOOL:${NGRID_HAVE_CUDA}>
+                                             NGRID_HAVE_NCCL=$<BOOL:${NGRID_HAVE_NCCL}>
+                                             NGRID_HAVE_HDF5=$<BOOL:${NGRID_HAVE_HDF5}>)
+target_compile_options(ngrid_core PRIVATE -Wall -Wextra)
+
+if(NGRID_HAVE_CUDA)
+  add_subdirectory(kernels/cuda)
+  target_link_libraries(ngrid_core PUBLIC ngrid_cuda)
+endif()
+
+add_executable(ngrid src/main.cpp)
+target_link_libraries(ngrid PRIVATE ngrid_core)
+
+if(NGRID_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+feature_summary(WHAT ALL FATAL_ON_MISSING_REQUIRED_PACKAGES)

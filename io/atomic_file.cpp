@@ -1,0 +1,51 @@
+#include "atomic_file.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+namespace ngrid::io {
+
+namespace {
+[[noreturn]] void ioFail(const std::string& what, const std::string& path, int err) {
+  throw std::runtime_error(what + " " + path + ": " + std::strerror(err));
+}
+}  // namespace
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  tmp_ = path_ + ".tmp" + std::to_string(::getpid());
+  f_ = std::fopen(tmp_.c_str(), "wb");
+  if (!f_) ioFail("cannot create", tmp_, errno);
+}
+
+AtomicFile::~AtomicFile() {
+  if (f_) std::fclose(f_);
+  if (!done_) std::remove(tmp_.c_str());
+}
+
+void AtomicFile::write(const void* data, std::size_t bytes) {
+  if (bytes && std::fwrite(data, 1, bytes, f_) != bytes) ioFail("cannot write", tmp_, errno ? errno : EIO);
+}
+
+void AtomicFile::commit() {
+  if (std::fflush(f_) != 0) ioFail("cannot write", tmp_, errno);
+  if (::fsync(::fileno(f_)) != 0 && errno != EINVAL) ioFail("cannot sync", tmp_, errno);
+  const int rc = std::fclose(f_);
+  f_ = nullptr;
+  if (rc != 0) ioFail("cannot close", tmp_, errno);
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) ioFail("cannot rename into", path_, errno);
+  done_ = true;
+}
+
+void ensureWritableDir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("output folder " + dir + ": cannot create: " + ec.message());
+  if (!std::filesystem::is_directory(dir)) throw std::runtime_error("output folder " + dir + ": not a folder");
+  if (::access(dir.c_str(), W_OK) != 0) ioFail("output folder not writable:", dir, errno);
+}
+
+}  // namespace ngrid::io

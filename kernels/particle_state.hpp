@@ -1,0 +1,44 @@
+// The particle state as the grid stores it: one particle per cell, in grid order.
+// posp = (x, y, z, pressure), veld = (vx, vy, vz, density), id. 36 bytes per particle and buffer.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "hd.hpp"
+
+namespace ngrid {
+
+struct alignas(16) Vec4 {
+  float x, y, z, w;
+};
+
+// Cell dimensions of a grid (or of a rank's slab with its halo layers).
+struct GridDims {
+  int nx = 0, ny = 0, nz = 0;
+  NGRID_HD std::size_t cells() const {
+    return static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz);
+  }
+  NGRID_HD std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(nx) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
+  }
+  bool operator==(const GridDims& o) const { return nx == o.nx && ny == o.ny && nz == o.nz; }
+  bool operator!=(const GridDims& o) const { return !(*this == o); }
+};
+
+// Non-owning view of one buffer of the state (host or device pointers).
+struct StateView {
+  Vec4* posp = nullptr;
+  Vec4* veld = nullptr;
+  std::uint32_t* id = nullptr;
+};
+
+struct ConstStateView {
+  const Vec4* posp = nullptr;
+  const Vec4* veld = nullptr;
+  const std::uint32_t* id = nullptr;
+};
+
+constexpr std::size_t kBytesPerParticleBuffer = sizeof(Vec4) * 2 + sizeof(std::uint32_t);
+
+}  // namespace ngrid

@@ -1,0 +1,88 @@
+// Per-particle SPH math (Mueller et al. 2003), shared by the CPU loops and the CUDA kernels.
+// Only + - * / and sqrt, in a fixed order, so a reproducible GPU build equals the CPU bit for bit.
+#pragma once
+#include <cmath>
+#include <cstdint>
+
+#include "hd.hpp"
+#include "particle_state.hpp"
+#include "sph_params.hpp"
+
+namespace ngrid {
+
+NGRID_HD bool isFiller(std::uint32_t id, const SphParams& p) { return id >= p.nReal; }
+
+// Density: the unnormalised poly6 sum over neighbours (self included) in stencil order.
+struct DensityAccumulator {
+  float sum = 0.0f;
+  NGRID_HD void add(const Vec4& pi, const Vec4& pj, const SphParams& p) {
+    const float dx = pi.x - pj.x, dy = pi.y - pj.y, dz = pi.z - pj.z;
+    const float r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 < p.h2) {
+      const float q = p.h2 - r2;
+      sum += q * q * q;
+    }
+  }
+  NGRID_HD float density(const SphParams& p) const { return p.poly6 * sum; }
+};
+
+NGRID_HD float pressureOf(float rho, const SphParams& p) {
+  const float pr = p.stiffness * (rho - p.rho0);
+  return (p.clampNegativePressure && pr < 0.0f) ? 0.0f : pr;
+}
+
+// Acceleration from pressure (spiky gradient) and viscosity (Laplacian), symmetric pair form:
+//   a_i = sum_j m (p_i + p_j) / (2 rho_i rho_j) * spiky (h - r)^2 d / r
+//       + sum_j mu m (v_j - v_i) / (rho_i rho_j) * viscLap (h - r)
+// so that m a_i from j is exactly minus m a_j from i.
+struct ForceAccumulator {
+  float ax = 0.0f, ay = 0.0f, az = 0.0f;
+  NGRID_HD void add(const Vec4& pi, const Vec4& vi, const Vec4& pj, const Vec4& vj, const SphParams& p) {
+    const float dx = pi.x - pj.x, dy = pi.y - pj.y, dz = pi.z - pj.z;
+    const float r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 < p.h2 && r2 > 0.0f) {
+      const float r = sqrtf(r2);
+      const float hr = p.h - r;
+      const float rhoProd = vi.w * vj.w;
+      const float sp = p.mass * (pi.w + pj.w) * 0.5f * p.spiky * hr * hr / (r * rhoProd);
+      const float sv = p.viscosity * p.mass * p.viscLap * hr / rhoProd;
+      ax += sp * dx + sv * (vj.x - vi.x);
+      ay += sp * dy + sv * (vj.y - vi.y);
+      az += sp * dz + sv * (vj.z - vi.z);
+    }
+  }
+};
+
+// Semi-implicit Euler and the box walls: a particle that crosses a wall is mirrored back inside by
+// d times its overshoot and its normal velocity is reflected with damping d. (Clamping to the wall
+// would stack particles on one exact coordinate, and such ties split neighbours across grid lines.)
+NGRID_HD void integrateParticle(Vec4& pos, Vec4& vel, float ax, float ay, float az, const SphParams& p) {
+  float v[3] = {vel.x + p.dt * (ax + p.gravity[0]), vel.y + p.dt * (ay + p.gravity[1]),
+                vel.z + p.dt * (az + p.gravity[2])};
+  float x[3] = {pos.x + p.dt * v[0], pos.y + p.dt * v[1], pos.z + p.dt * v[2]};
+  for (int a = 0; a < 3; ++a) {
+    if (x[a] < p.lo[a]) {
+      x[a] = p.lo[a] + p.damping * (p.lo[a] - x[a]);
+      if (x[a] > p.hi[a]) x[a] = p.hi[a];
+      if (v[a] < 0.0f) v[a] = -p.damping * v[a];
+    } else if (x[a] > p.hi[a]) {
+      x[a] = p.hi[a] - p.damping * (x[a] - p.hi[a]);
+      if (x[a] < p.lo[a]) x[a] = p.lo[a];
+      if (v[a] > 0.0f) v[a] = -p.damping * v[a];
+    }
+  }
+  pos.x = x[0];
+  pos.y = x[1];
+  pos.z = x[2];
+  vel.x = v[0];
+  vel.y = v[1];
+  vel.z = v[2];
+}
+
+NGRID_HD bool finite4(const Vec4& a) {
+  // x - x is 0 for finite x and NaN for NaN or +-inf; NaN != NaN.
+  const float s = (a.x - a.x) + (a.y - a.y) + (a.z - a.z) + (a.w - a.w);
+  return s == 0.0f;
+}
+
+}  // namespace ngrid

@@ -1,0 +1,20 @@
+// The fixed gather stencil of the neighbourhood grid: cell offsets |di| <= rx, |dj| <= ry, |dk| <= rz,
+// optionally clipped to the ellipsoid sum (d/(r + 1/2))^2 <= 1, in a fixed order
+// (k outer, then j, then i) that every backend and every rank uses.
+#pragma once
+#include <vector>
+
+namespace ngrid {
+
+struct StencilSpec {
+  int rx = 2, ry = 2, rz = 4;
+  bool ellipsoid = true;
+};
+
+struct CellOffset {
+  int di, dj, dk;
+};
+
+std::vector<CellOffset> buildStencil(const StencilSpec& s);
+
+}  // namespace ngrid

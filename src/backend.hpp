@@ -1,0 +1,75 @@
+// The backend interface: where the kernels run (CPU with OpenMP, or CUDA). No CUDA in here.
+// A backend holds the local state in two buffers, A and B. At a step boundary the state is in A:
+// the sorting passes work in place on A, density goes A -> B, forces and integration go B -> A.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "host_state.hpp"
+#include "kernels/sph_params.hpp"
+#include "kernels/stencil.hpp"
+#include "kernels/uniform_gather.hpp"
+
+namespace ngrid {
+
+enum Stage : int { kMaintain = 0, kDensity = 1, kForces = 2, kStages = 3 };
+
+struct StageTimes {
+  std::array<double, kStages> ms{};  // accumulated milliseconds per stage
+  long long steps = 0;
+};
+
+enum class Buffer : int { A = 0, B = 1 };
+
+class NgridBackend {
+ public:
+  virtual ~NgridBackend() = default;
+  virtual std::string device() const = 0;
+  virtual void setParams(const SphParams& p, const std::vector<CellOffset>& stencil) = 0;
+  virtual void load(const HostState& s) = 0;   // into A; s.dims are the local dims
+  virtual void fetch(HostState& s) = 0;        // from A
+  virtual void sortLines(int axis, int k0, int k1) = 0;
+  virtual void density(int k0, int k1) = 0;
+  virtual void forces(int k0, int k1) = 0;
+  virtual long long firstBadCell() = 0;        // since load; -1 if the state stayed finite
+  // Copies layers [k0, k0 + nk) of a buffer to or from host arrays of nk * nx * ny entries.
+  virtual void getLayers(Buffer b, int k0, int nk, HostState& out) = 0;
+  // Positions of every stride-th cell of A (fillers included, as +inf).
+  virtual std::vector<Vec4> samplePositions(std::size_t stride) = 0;
+  virtual void setLayers(Buffer b, int k0, int nk, const HostState& in) = 0;
+  virtual void stageBegin(Stage s) = 0;
+  virtual void stageEnd(Stage s) = 0;
+  virtual StageTimes takeTimes() = 0;
+  virtual std::size_t deviceBytes() const = 0;
+  virtual void synchronize() = 0;
+};
+
+class UniformBackend {
+ public:
+  virtual ~UniformBackend() = default;
+  virtual std::string device() const = 0;
+  virtual void setParams(const SphParams& p, const UniformGridSpec& u) = 0;
+  virtual void load(const HostState& s) = 0;   // any order
+  virtual void fetch(HostState& s) = 0;        // sorted by cell
+  virtual void build() = 0;                    // counting sort by cell, cell start/end
+  virtual void density() = 0;
+  virtual void forces() = 0;
+  virtual long long firstBadCell() = 0;
+  virtual void stageBegin(Stage s) = 0;
+  virtual void stageEnd(Stage s) = 0;
+  virtual StageTimes takeTimes() = 0;
+  virtual std::size_t deviceBytes() const = 0;
+};
+
+enum class BackendKind { Cpu, Cuda };
+
+bool cudaAvailable();                 // built with CUDA and a device is present
+std::string cudaUnavailableReason();  // why not, for messages
+BackendKind resolveBackend(const std::string& name);  // cpu | cuda | auto
+std::unique_ptr<NgridBackend> makeNgridBackend(BackendKind k, int deviceIndex);
+std::unique_ptr<UniformBackend> makeUniformBackend(BackendKind k, int deviceIndex);
+
+}  // namespace ngrid

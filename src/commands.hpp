@@ -1,0 +1,41 @@
+// The ngrid subcommands: run and bench.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "mpi/comm.hpp"
+
+namespace ngrid {
+
+struct RunArgs {
+  std::string scene;                 // empty: the embedded default dam break
+  std::vector<std::string> sets;     // --set key=value
+  long steps = -1;                   // --steps N overrides the scene
+  std::string out = "out";
+  std::string neighbors;             // empty: the scene's
+  std::string backend = "auto";
+  int threads = 0;                   // 0: OpenMP's default
+  double progressSeconds = 5.0;
+  bool quiet = false;
+};
+
+int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLine);
+
+struct BenchArgs {
+  std::string backend = "cpu";
+  std::vector<long> sizes;           // empty: the paper's 1,024 .. 1,048,576
+  std::vector<long> accuracySizes;   // empty: up to 262,144
+  int steps = 20;                    // timed steps per size (after warm-up)
+  int warmup = 3;
+  double accuracyTime = 0.05;        // s of simulated time for Table 2
+  std::string json = "bench.json";
+  std::string markdown;              // empty: print only
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool skipAccuracy = false;
+  bool skipTiming = false;
+};
+
+int benchCommand(const BenchArgs& a, const Comm& comm, const std::string& commandLine);
+
+}  // namespace ngrid

@@ -1,0 +1,126 @@
+#include "cpu_backend.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "kernels/cpu_kernels.hpp"
+
+namespace ngrid {
+namespace {
+
+std::string cpuName() { return "cpu (OpenMP, " + std::to_string(cpu::threadCount()) + " threads)"; }
+
+class CpuNgrid final : public NgridBackend {
+ public:
+  std::string device() const override { return cpuName(); }
+  void setParams(const SphParams& p, const std::vector<CellOffset>& st) override {
+    p_ = p;
+    stencil_ = st;
+  }
+  void load(const HostState& s) override {
+    a_ = s;
+    b_ = s;
+    bad_ = -1;
+  }
+  void fetch(HostState& s) override { s = a_; }
+  void sortLines(int axis, int k0, int k1) override { cpu::sortLines(a_.view(), a_.dims, axis, k0, k1); }
+  void density(int k0, int k1) override {
+    cpu::density(a_.cview(), b_.view(), a_.dims, stencil_.data(), int(stencil_.size()), k0, k1, p_);
+  }
+  void forces(int k0, int k1) override {
+    const long long bad = cpu::forces(b_.cview(), a_.view(), a_.dims, stencil_.data(), int(stencil_.size()), k0, k1, p_);
+    if (bad >= 0 && bad_ < 0) bad_ = bad;
+  }
+  long long firstBadCell() override { return bad_; }
+  void getLayers(Buffer b, int k0, int nk, HostState& out) override {
+    const HostState& src = b == Buffer::A ? a_ : b_;
+    const std::size_t layer = std::size_t(src.dims.nx) * src.dims.ny, off = layer * k0, n = layer * nk;
+    out.resize(n);
+    std::copy_n(src.posp.begin() + off, n, out.posp.begin());
+    std::copy_n(src.veld.begin() + off, n, out.veld.begin());
+    std::copy_n(src.id.begin() + off, n, out.id.begin());
+  }
+  std::vector<Vec4> samplePositions(std::size_t stride) override {
+    std::vector<Vec4> out;
+    for (std::size_t c = 0; c < a_.size(); c += stride) out.push_back(a_.posp[c]);
+    return out;
+  }
+  void setLayers(Buffer b, int k0, int nk, const HostState& in) override {
+    HostState& dst = b == Buffer::A ? a_ : b_;
+    const std::size_t layer = std::size_t(dst.dims.nx) * dst.dims.ny, off = layer * k0, n = layer * nk;
+    if (in.size() < n) throw std::logic_error("setLayers: short buffer");
+    std::copy_n(in.posp.begin(), n, dst.posp.begin() + off);
+    std::copy_n(in.veld.begin(), n, dst.veld.begin() + off);
+    std::copy_n(in.id.begin(), n, dst.id.begin() + off);
+  }
+  void stageBegin(Stage s) override { timer_.begin(s); }
+  void stageEnd(Stage s) override { timer_.end(s); }
+  StageTimes takeTimes() override { return timer_.take(); }
+  std::size_t deviceBytes() const override { return 2 * a_.size() * kBytesPerParticleBuffer; }
+  void synchronize() override {}
+
+ private:
+  SphParams p_{};
+  std::vector<CellOffset> stencil_;
+  HostState a_, b_;
+  long long bad_ = -1;
+  WallStageTimer timer_;
+};
+
+class CpuUniform final : public UniformBackend {
+ public:
+  std::string device() const override { return cpuName(); }
+  void setParams(const SphParams& p, const UniformGridSpec& u) override {
+    p_ = p;
+    u_ = u;
+    start_.assign(u.cells(), 0);
+    end_.assign(u.cells(), 0);
+  }
+  void load(const HostState& s) override {
+    // The comparator keeps the real particles only.
+    a_.nReal = s.nReal;
+    a_.resize(0);
+    for (std::size_t c = 0; c < s.size(); ++c)
+      if (s.id[c] < s.nReal) {
+        a_.posp.push_back(s.posp[c]);
+        a_.veld.push_back(s.veld[c]);
+        a_.id.push_back(s.id[c]);
+      }
+    b_ = a_;
+    scratch_.assign(a_.size(), 0);
+    bad_ = -1;
+  }
+  void fetch(HostState& s) override { s = a_; }
+  void build() override {
+    cpu::uniformBuild(a_.cview(), b_.view(), a_.size(), u_, start_.data(), end_.data(), scratch_.data());
+  }
+  // build: A -> B (sorted); density: B -> A; forces: A -> B; then B becomes the current state.
+  void density() override { cpu::uniformDensity(b_.cview(), a_.view(), a_.size(), u_, start_.data(), end_.data(), p_); }
+  void forces() override {
+    const long long bad = cpu::uniformForces(a_.cview(), b_.view(), a_.size(), u_, start_.data(), end_.data(), p_);
+    if (bad >= 0 && bad_ < 0) bad_ = bad;
+    std::swap(a_, b_);
+  }
+  long long firstBadCell() override { return bad_; }
+  void stageBegin(Stage s) override { timer_.begin(s); }
+  void stageEnd(Stage s) override { timer_.end(s); }
+  StageTimes takeTimes() override { return timer_.take(); }
+  std::size_t deviceBytes() const override {
+    return 2 * a_.size() * kBytesPerParticleBuffer + a_.size() * 4 + 2 * start_.size() * 4;
+  }
+
+ private:
+  SphParams p_{};
+  UniformGridSpec u_{};
+  HostState a_, b_;
+  std::vector<std::uint32_t> start_, end_, scratch_;
+  long long bad_ = -1;
+  WallStageTimer timer_;
+};
+
+}  // namespace
+
+std::unique_ptr<NgridBackend> makeCpuNgridBackend() { return std::make_unique<CpuNgrid>(); }
+std::unique_ptr<UniformBackend> makeCpuUniformBackend() { return std::make_unique<CpuUniform>(); }
+
+}  // namespace ngrid

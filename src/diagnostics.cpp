@@ -1,0 +1,43 @@
+#include "diagnostics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ngrid {
+
+Diagnostics computeDiagnostics(const HostState& s, const SphParams& p) {
+  Diagnostics d;
+  d.densityMin = std::numeric_limits<double>::infinity();
+  d.densityMax = -d.densityMin;
+  d.maxPosition = {-d.densityMin, -d.densityMin, -d.densityMin};
+  double sum = 0, sum2 = 0;
+  long long n = 0;
+  const double m = p.mass;
+  for (std::size_t c = 0; c < s.size(); ++c) {
+    if (s.id[c] >= s.nReal) continue;
+    const Vec4& x = s.posp[c];
+    const Vec4& v = s.veld[c];
+    d.mass += m;
+    d.momentum[0] += m * v.x;
+    d.momentum[1] += m * v.y;
+    d.momentum[2] += m * v.z;
+    d.kinetic += 0.5 * m * (double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
+    d.potential -= m * (double(p.gravity[0]) * (x.x - p.lo[0]) + double(p.gravity[1]) * (x.y - p.lo[1]) +
+                        double(p.gravity[2]) * (x.z - p.lo[2]));
+    d.densityMin = std::min(d.densityMin, double(v.w));
+    d.densityMax = std::max(d.densityMax, double(v.w));
+    d.maxPosition = {std::max(d.maxPosition[0], double(x.x)), std::max(d.maxPosition[1], double(x.y)),
+                     std::max(d.maxPosition[2], double(x.z))};
+    sum += v.w;
+    sum2 += double(v.w) * v.w;
+    ++n;
+  }
+  if (n > 0) {
+    d.densityMean = sum / double(n);
+    d.densityStd = std::sqrt(std::max(0.0, sum2 / double(n) - d.densityMean * d.densityMean));
+  }
+  return d;
+}
+
+}  // namespace ngrid

@@ -1,0 +1,42 @@
+// Laying particles into the neighbourhood grid: choosing its dimensions from the fluid's shape,
+// the initial placement (a full lexicographic sort, then the three passes until nothing moves),
+// and the check that tells when the grid no longer fits the fluid.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "host_state.hpp"
+
+namespace ngrid {
+
+// Dimensions for n particles whose extents are (lx, ly, lz): NX:NY:NZ follows the extents, and
+// NZ = ceil(n / (NX NY)) so that fillers take less than one layer. minNz forces at least that many layers.
+GridDims gridDimsForExtents(std::size_t n, double lx, double ly, double lz, int minNz = 1);
+
+// Extents of a fluid of nReal particles from a sample of their positions: the range between the
+// 0.5th and 99.5th percentiles on each axis, scaled back to the full range (a few splashing particles
+// do not reshape the grid), plus one mean spacing.
+void robustExtents(const std::vector<Vec4>& sample, std::size_t nReal, double out[3]);
+
+// Every stride-th real particle of the state (stride 1: all of them).
+std::vector<Vec4> samplePositions(const HostState& s, std::size_t stride);
+
+GridDims chooseGridDims(const HostState& s, int minNz = 1);
+
+// Puts the real particles of `s` (any order, any dims) into a grid of dimensions `d`, adding fillers
+// with +inf keys and ids nReal, nReal+1, ... Returns the number of sorting rounds until stable.
+int placeInGrid(HostState& s, GridDims d);
+
+// Re-lays a grid-ordered state into new dimensions `d`, ordering the particles first by their
+// fractional cell coordinates in the old grid (so the arrangement the passes have maintained carries
+// over), then by the three passes until nothing moves.
+int relayGrid(HostState& s, GridDims d);
+int placeByKeys(HostState& s, GridDims d, bool gridKeys);
+
+// Whether the grid should be re-laid: some dimension of chooseGridDims differs from the current one
+// by more than `tolerance` relatively.
+bool gridShapeDrifted(GridDims current, GridDims ideal, double tolerance);
+
+std::string dimsString(GridDims d);
+
+}  // namespace ngrid

@@ -1,0 +1,100 @@
+#include "simulation.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace ngrid {
+
+Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
+    : scene_(scene), phys_(derivePhysics(scene)), neighbors_(opt.neighbors.empty() ? scene.neighbors : opt.neighbors) {
+  if (neighbors_ != "ngrid" && neighbors_ != "uniform")
+    throw std::runtime_error("--neighbors must be ngrid or uniform, got \"" + neighbors_ + "\"");
+  const BackendKind kind = resolveBackend(opt.backend);
+  // Two buffers of the state; the comparator adds its cell arrays, small beside them.
+  const std::size_t perParticle = 2 * kBytesPerParticleBuffer + 8;
+  const std::size_t maxParticles = availableHostMemory() / (perParticle * 2);
+  HostState s = fillScene(scene_, maxParticles);
+  if (opt.nudgeId >= 0) {
+    if (opt.nudgeId >= (long long)s.nReal) throw std::runtime_error("nudge: no particle with id " + std::to_string(opt.nudgeId));
+    s.posp[opt.nudgeId].x = std::nextafter(s.posp[opt.nudgeId].x, INFINITY);
+  }
+  params_ = makeSphParams(scene_, phys_, s.nReal);
+  stencil_ = buildStencil(scene_.stencil);
+  if (isNgrid()) {
+    dims_ = chooseGridDims(s);
+    placementRounds_ = placeInGrid(s, dims_);
+    solver_ = makeNgridSolver(makeNgridBackend(kind, opt.device), params_, stencil_);
+  } else {
+    s.dims = {int(s.size()), 1, 1};
+    solver_ = makeUniformSolver(makeUniformBackend(kind, opt.device), params_, uniformGridFor(scene_, params_.h));
+  }
+  solver_->load(s);
+}
+
+std::size_t Simulation::bytesPerParticle() const {
+  return (solver_->deviceBytes() + params_.nReal - 1) / params_.nReal;
+}
+
+void Simulation::advance() {
+  solver_->step();
+  ++step_;
+  if (step_ % scene_.checkEvery == 0) checkFinite();
+  if (isNgrid() && scene_.relayoutCheckEvery > 0 && step_ % scene_.relayoutCheckEvery == 0) checkShape();
+}
+
+void Simulation::checkFinite() {
+  const long long bad = solver_->firstBadCell();
+  if (bad < 0) return;
+  HostState s;
+  solver_->fetch(s);
+  std::ostringstream os;
+  os.precision(9);
+  os << "the state is not finite at step " << step_ << " (t = " << time() << " s; checked every "
+     << scene_.checkEvery << " steps)";
+  if (bad < (long long)s.size()) {
+    const Vec4 p = s.posp[bad], v = s.veld[bad];
+    os << ": particle id " << s.id[bad] << " has position (" << p.x << ", " << p.y << ", " << p.z << "), velocity ("
+       << v.x << ", " << v.y << ", " << v.z << "), density " << v.w << ", pressure " << p.w
+       << "; try a smaller physics.dt or a larger physics.viscosity";
+  }
+  throw NonFiniteState(os.str());
+}
+
+void Simulation::checkShape() {
+  const std::size_t cells = dims_.cells();
+  const std::size_t stride = std::max<std::size_t>(1, cells / 8192);
+  const std::vector<Vec4> sample = solver_->samplePositions(stride);
+  double ext[3];
+  robustExtents(sample, params_.nReal, ext);
+  const GridDims ideal = gridDimsForExtents(params_.nReal, ext[0], ext[1], ext[2]);
+  if (gridShapeDrifted(dims_, ideal, scene_.relayoutTolerance)) relayout("shape", -1.0);
+}
+
+RecallStats Simulation::recall() {
+  if (!isNgrid()) return {};
+  HostState s;
+  solver_->fetch(s);
+  return measureRecall(s, stencil_, params_.h, scene_.recallSamples);
+}
+
+HostState Simulation::fetch() {
+  HostState s;
+  solver_->fetch(s);
+  return s;
+}
+
+void Simulation::relayout(const std::string& reason, double recallBefore) {
+  if (!isNgrid()) return;
+  HostState s;
+  solver_->fetch(s);
+  if (recallBefore < 0) recallBefore = measureRecall(s, stencil_, params_.h, scene_.recallSamples).recall;
+  const GridDims from = dims_;
+  dims_ = chooseGridDims(s);
+  relayGrid(s, dims_);
+  const double after = measureRecall(s, stencil_, params_.h, scene_.recallSamples).recall;
+  solver_->load(s);
+  relayouts_.push_back({step_, from, dims_, recallBefore, after, reason});
+}
+
+}  // namespace ngrid

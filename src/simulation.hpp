@@ -1,0 +1,78 @@
+// The simulation: a scene set up on a solver, stepped, with its grid kept in the fluid's shape and
+// its state checked for NaN and Inf.
+#pragma once
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "grid_layout.hpp"
+#include "recall.hpp"
+#include "scene.hpp"
+#include "setup.hpp"
+#include "solver.hpp"
+
+namespace ngrid {
+
+struct RelayoutRecord {
+  long step;
+  GridDims from, to;
+  double recallBefore, recallAfter;
+  std::string reason;
+};
+
+struct SimulationOptions {
+  std::string backend = "cpu";     // cpu | cuda | auto
+  std::string neighbors;           // empty: the scene's run.neighbors
+  int device = 0;
+  long long nudgeId = -1;          // >= 0: move this particle's x by one ulp before placement (noise floor)
+};
+
+class Simulation {
+ public:
+  Simulation(const Scene& scene, const SimulationOptions& opt);
+
+  void advance();              // one step, plus the periodic checks
+  HostState fetch();           // the state (grid order for ngrid)
+  RecallStats recall();        // sampled recall of the current grid (1 for the comparator)
+
+  const Scene& scene() const { return scene_; }
+  const DerivedPhysics& physics() const { return phys_; }
+  const SphParams& params() const { return params_; }
+  const std::vector<CellOffset>& stencil() const { return stencil_; }
+  const std::vector<RelayoutRecord>& relayouts() const { return relayouts_; }
+  Solver& solver() { return *solver_; }
+  bool isNgrid() const { return neighbors_ == "ngrid"; }
+  const std::string& neighbors() const { return neighbors_; }
+  GridDims dims() const { return dims_; }
+  long step() const { return step_; }
+  double time() const { return double(step_) * phys_.dt; }
+  std::uint32_t particles() const { return params_.nReal; }
+  int placementRounds() const { return placementRounds_; }
+  std::size_t bytesPerParticle() const;  // device bytes of the state and search structures, per real particle
+
+  // Re-lays the grid now (ngrid only) and records why.
+  void relayout(const std::string& reason, double recallBefore);
+
+ private:
+  void checkFinite();
+  void checkShape();
+
+  Scene scene_;
+  DerivedPhysics phys_;
+  SphParams params_;
+  std::vector<CellOffset> stencil_;
+  std::string neighbors_;
+  std::unique_ptr<Solver> solver_;
+  GridDims dims_;
+  long step_ = 0;
+  int placementRounds_ = 0;
+  std::vector<RelayoutRecord> relayouts_;
+};
+
+// Thrown when the state stops being finite: names the step and the particle.
+struct NonFiniteState : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace ngrid

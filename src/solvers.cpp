@@ -1,0 +1,101 @@
+#include <cmath>
+#include <stdexcept>
+
+#include "solver.hpp"
+
+namespace ngrid {
+namespace {
+
+class NgridSolver final : public Solver {
+ public:
+  NgridSolver(std::unique_ptr<NgridBackend> b, const SphParams& p, const std::vector<CellOffset>& st)
+      : b_(std::move(b)) {
+    b_->setParams(p, st);
+  }
+  std::string method() const override { return "ngrid"; }
+  std::string device() const override { return b_->device(); }
+  void load(const HostState& s) override {
+    dims_ = s.dims;
+    b_->load(s);
+  }
+  void fetch(HostState& s) override { b_->fetch(s); }
+  void step() override {
+    const int nz = dims_.nz;
+    b_->stageBegin(kMaintain);
+    b_->sortLines(0, 0, nz);
+    b_->sortLines(1, 0, nz);
+    b_->sortLines(2, 0, nz);
+    b_->stageEnd(kMaintain);
+    b_->stageBegin(kDensity);
+    b_->density(0, nz);
+    b_->stageEnd(kDensity);
+    b_->stageBegin(kForces);
+    b_->forces(0, nz);
+    b_->stageEnd(kForces);
+  }
+  long long firstBadCell() override { return b_->firstBadCell(); }
+  StageTimes takeTimes() override { return b_->takeTimes(); }
+  std::size_t deviceBytes() const override { return b_->deviceBytes(); }
+  std::vector<Vec4> samplePositions(std::size_t stride) override { return b_->samplePositions(stride); }
+
+ private:
+  std::unique_ptr<NgridBackend> b_;
+  GridDims dims_;
+};
+
+class UniformSolver final : public Solver {
+ public:
+  UniformSolver(std::unique_ptr<UniformBackend> b, const SphParams& p, const UniformGridSpec& u) : b_(std::move(b)) {
+    b_->setParams(p, u);
+  }
+  std::string method() const override { return "uniform"; }
+  std::string device() const override { return b_->device(); }
+  void load(const HostState& s) override { b_->load(s); }
+  void fetch(HostState& s) override { b_->fetch(s); }
+  void step() override {
+    b_->stageBegin(kMaintain);
+    b_->build();
+    b_->stageEnd(kMaintain);
+    b_->stageBegin(kDensity);
+    b_->density();
+    b_->stageEnd(kDensity);
+    b_->stageBegin(kForces);
+    b_->forces();
+    b_->stageEnd(kForces);
+  }
+  long long firstBadCell() override { return b_->firstBadCell(); }
+  StageTimes takeTimes() override { return b_->takeTimes(); }
+  std::size_t deviceBytes() const override { return b_->deviceBytes(); }
+  std::vector<Vec4> samplePositions(std::size_t) override { return {}; }
+
+ private:
+  std::unique_ptr<UniformBackend> b_;
+};
+
+}  // namespace
+
+std::unique_ptr<Solver> makeNgridSolver(std::unique_ptr<NgridBackend> b, const SphParams& p,
+                                        const std::vector<CellOffset>& stencil) {
+  return std::make_unique<NgridSolver>(std::move(b), p, stencil);
+}
+
+std::unique_ptr<Solver> makeUniformSolver(std::unique_ptr<UniformBackend> b, const SphParams& p,
+                                          const UniformGridSpec& u) {
+  return std::make_unique<UniformSolver>(std::move(b), p, u);
+}
+
+UniformGridSpec uniformGridFor(const Scene& s, float h) {
+  UniformGridSpec u{};
+  // Cells a hair larger than h, so that float rounding never puts a pair within h two cells apart.
+  const double cell = double(h) * (1.0 + 1e-5);
+  u.invCell = float(1.0 / cell);
+  for (int a = 0; a < 3; ++a) {
+    u.lo[a] = float(s.boxMin[a]);
+    u.nc[a] = std::max(1, int(std::ceil((s.boxMax[a] - s.boxMin[a]) / cell)));
+  }
+  if (double(u.nc[0]) * u.nc[1] * u.nc[2] > 4.0e9)
+    throw std::runtime_error("uniform grid: the box holds more than 4e9 cells of size h");
+  return u;
+}
+
+}  // namespace ngrid

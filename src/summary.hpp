@@ -1,0 +1,27 @@
+// The run summary, summary.json: what ran, how fast, how accurately, and with what provenance.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "backend.hpp"
+#include "diagnostics.hpp"
+#include "simulation.hpp"
+
+namespace ngrid {
+
+struct SeriesPoint {
+  long step;
+  double time;
+  Diagnostics diag;
+  double recall;  // -1 where not measured (comparator)
+};
+
+nlohmann::json provenanceJson(const std::string& commandLine);
+nlohmann::json seriesJson(const std::vector<SeriesPoint>& series);
+nlohmann::json simulationJson(Simulation& sim);
+nlohmann::json stageTimesJson(const StageTimes& t, double outputMs);
+
+// Writes `j` to path atomically (temporary name, then rename).
+void writeJsonFile(const std::string& path, const nlohmann::json& j);
+
+}  // namespace ngrid
