@@ -1,0 +1,349 @@
+#include <algorithm>
+#include <cstdint>
+
+#include "kernels/sort_keys.hpp"
+#include "sort_lines.cuh"
+
+namespace ngrid::cuda {
+namespace {
+
+// The lines of one pass: line L, position t -> cell index.
+struct LineSet {
+  int axis, n, k0, nx, ny;
+  long long lines;
+  __host__ __device__ std::size_t cell(long long L, int t) const {
+    const std::size_t layer = std::size_t(nx) * std::size_t(ny);
+    if (axis == 0) return std::size_t(nx) * (std::size_t(L) + std::size_t(ny) * std::size_t(k0)) + std::size_t(t);
+    if (axis == 1)
+      return std::size_t(L % nx) + layer * std::size_t(k0 + L / nx) + std::size_t(nx) * std::size_t(t);
+    return std::size_t(L) + layer * (std::size_t(k0) + std::size_t(t));
+  }
+};
+
+LineSet lineSet(GridDims g, int axis, int k0, int k1) {
+  LineSet ls{axis, 0, k0, g.nx, g.ny, 0};
+  if (axis == 0) ls.n = g.nx, ls.lines = (long long)g.ny * (k1 - k0);
+  else if (axis == 1) ls.n = g.ny, ls.lines = (long long)g.nx * (k1 - k0);
+  else ls.n = k1 - k0, ls.lines = (long long)g.nx * g.ny;
+  return ls;
+}
+
+int ceilPow2(int n) {
+  int p = 1;
+  while (p < n) p <<= 1;
+  return p;
+}
+
+// Pair q of a bitonic stage over a line of P = 2^k slots (implicit +inf padding beyond n):
+// flip stage of merge size m (d == 0): slot i against its mirror in the block of m;
+// half-cleaner of stride d: i against i + d. The smaller always goes to the lower slot, so the
+// padding never moves and pairs reaching past n are skipped.
+__device__ __forceinline__ void stagePair(int p, int m, int d, int& i, int& j) {
+  if (d == 0) {
+    const int half = m >> 1, start = (p / half) * m, off = p % half;
+    i = start + off;
+    j = start + m - 1 - off;
+  } else {
+    i = (p / d) * 2 * d + p % d;
+    j = i + d;
+  }
+}
+
+template <class Src, class Index>
+__device__ __forceinline__ void compareExchange(float* key, std::uint32_t* id, Src* src, Index a, Index b) {
+  const float ka = key[a], kb = key[b];
+  const std::uint32_t ia = id[a], ib = id[b];
+  if (keyLess(kb, ib, ka, ia)) {
+    key[a] = kb, key[b] = ka;
+    id[a] = ib, id[b] = ia;
+    const Src sa = src[a];
+    src[a] = src[b], src[b] = sa;
+  }
+}
+
+constexpr std::size_t kSharedBytesPerElement = sizeof(Vec4) + sizeof(float) + sizeof(std::uint32_t) + sizeof(std::uint16_t);
+
+std::size_t sharedSortBytes(int lpb, int n) {
+  const std::size_t m = std::size_t(lpb) * n;
+  return ((m * kSharedBytesPerElement + 15) / 16) * 16 + sizeof(int) * (std::size_t(lpb) + 1);
+}
+
+// A tile of `lpb` lines per block. kLineFast: consecutive threads take consecutive lines at one
+// position (Y columns and Z pillars, whose lines are adjacent in memory); otherwise consecutive
+// positions of one line (X rows, contiguous).
+template <bool kLineFast>
+__global__ void sortLinesShared(StateView s, LineSet ls, int lpb, int P) {
+  extern __shared__ __align__(16) unsigned char smem[];
+  const int n = ls.n;
+  const long long L0 = (long long)blockIdx.x * lpb;
+  const int nl = int(min((long long)lpb, ls.lines - L0));
+  const int m = nl * n;
+  Vec4* sPos = reinterpret_cast<Vec4*>(smem);
+  float* sKey = reinterpret_cast<float*>(sPos + std::size_t(lpb) * n);
+  std::uint32_t* sId = reinterpret_cast<std::uint32_t*>(sKey + std::size_t(lpb) * n);
+  std::uint16_t* sSrc = reinterpret_cast<std::uint16_t*>(sId + std::size_t(lpb) * n);
+  int* sFlag = reinterpret_cast<int*>(smem + ((std::size_t(lpb) * n * kSharedBytesPerElement + 15) / 16) * 16);
+  int* sAny = sFlag + lpb;
+
+  auto lineOf = [&](int e) { return kLineFast ? e % nl : e / n; };
+  auto posOf = [&](int e) { return kLineFast ? e / nl : e % n; };
+  auto slot = [&](int line, int t) { return kLineFast ? t * nl + line : line * n + t; };
+
+  for (int l = threadIdx.x; l < nl; l += blockDim.x) sFlag[l] = 0;
+  if (threadIdx.x == 0) *sAny = 0;
+  for (int e = threadIdx.x; e < m; e += blockDim.x) {
+    const int line = lineOf(e), t = posOf(e), q = slot(line, t);
+    const std::size_t c = ls.cell(L0 + line, t);
+    const Vec4 p = s.posp[c];
+    sPos[q] = p;
+    sKey[q] = axisKey(p, ls.axis);
+    sId[q] = s.id[c];
+    sSrc[q] = std::uint16_t(t);
+  }
+  __syncthreads();
+  for (int e = threadIdx.x; e < m; e += blockDim.x) {
+    const int line = lineOf(e), t = posOf(e);
+    if (t + 1 < n) {
+      const int a = slot(line, t), b = slot(line, t + 1);
+      if (keyLess(sKey[b], sId[b], sKey[a], sId[a])) {
+        sFlag[line] = 1;
+        *sAny = 1;
+      }
+    }
+  }
+  __syncthreads();
+  if (!*sAny) return;
+
+  const int halfP = P >> 1, pairs = nl * halfP;
+  for (int mm = 2; mm <= P; mm <<= 1) {
+    for (int d = mm >> 1; d >= 1; d >>= 1) {
+      const int stride = d == (mm >> 1) ? 0 : d;  // each merge opens with the flip stage
+      for (int q = threadIdx.x; q < pairs; q += blockDim.x) {
+        const int line = kLineFast ? q % nl : q / halfP, p = kLineFast ? q / nl : q % halfP;
+        if (!sFlag[line]) continue;
+        int i, j;
+        stagePair(p, mm, stride, i, j);
+        if (j < n) compareExchange(sKey, sId, sSrc, slot(line, i), slot(line, j));
+      }
+      __syncthreads();
+    }
+  }
+
+  // Move the state once: positions from the staged copy, then velocities through the same buffer.
+  for (int e = threadIdx.x; e < m; e += blockDim.x) {
+    const int line = lineOf(e);
+    if (!sFlag[line]) continue;
+    const int t = posOf(e), q = slot(line, t);
+    const std::size_t c = ls.cell(L0 + line, t);
+    s.posp[c] = sPos[slot(line, sSrc[q])];
+    s.id[c] = sId[q];
+  }
+  __syncthreads();
+  for (int e = threadIdx.x; e < m; e += blockDim.x) {
+    const int line = lineOf(e);
+    if (!sFlag[line]) continue;
+    const int t = posOf(e);
+    sPos[slot(line, t)] = s.veld[ls.cell(L0 + line, t)];
+  }
+  __syncthreads();
+  for (int e = threadIdx.x; e < m; e += blockDim.x) {
+    const int line = lineOf(e);
+    if (!sFlag[line]) continue;
+    const int t = posOf(e), q = slot(line, t);
+    s.veld[ls.cell(L0 + line, t)] = sPos[slot(line, sSrc[q])];
+  }
+}
+
+// ---- the global-memory path, for lines longer than one block's shared memory ----
+
+__global__ void longLoad(ConstStateView s, LineSet ls, long long L0, int nl, float* key, std::uint32_t* id,
+                         std::uint32_t* src) {
+  const std::size_t m = std::size_t(nl) * ls.n;
+  for (std::size_t e = blockIdx.x * std::size_t(blockDim.x) + threadIdx.x; e < m; e += std::size_t(gridDim.x) * blockDim.x) {
+    const int line = int(e / ls.n), t = int(e % ls.n);
+    const std::size_t c = ls.cell(L0 + line, t);
+    key[e] = axisKey(s.posp[c], ls.axis);
+    id[e] = s.id[c];
+    src[e] = std::uint32_t(t);
+  }
+}
+
+// One block per chunk of C slots of a line. finish == false: sorts the chunk (merges up to C);
+// finish == true: the half-cleaners of strides C/2 .. 1 of a larger merge.
+__global__ void longChunk(float* key, std::uint32_t* id, std::uint32_t* src, int n, int C, bool finish) {
+  extern __shared__ __align__(16) unsigned char smem[];
+  float* sKey = reinterpret_cast<float*>(smem);
+  std::uint32_t* sId = reinterpret_cast<std::uint32_t*>(sKey + C);
+  std::uint32_t* sSrc = sId + C;
+  const int chunksPerLine = (n + C - 1) / C;
+  const long long line = blockIdx.x / chunksPerLine;
+  const int chunk = int(blockIdx.x % chunksPerLine);
+  const std::size_t base = std::size_t(line) * n + std::size_t(chunk) * C;
+  const int cnt = min(C, n - chunk * C);
+  for (int t = threadIdx.x; t < cnt; t += blockDim.x) {
+    sKey[t] = key[base + t];
+    sId[t] = id[base + t];
+    sSrc[t] = src[base + t];
+  }
+  __syncthreads();
+  const int pairs = C >> 1;
+  if (finish) {
+    for (int d = C >> 1; d >= 1; d >>= 1) {
+      for (int p = threadIdx.x; p < pairs; p += blockDim.x) {
+        int i, j;
+        stagePair(p, C, d, i, j);
+        if (j < cnt) compareExchange(sKey, sId, sSrc, i, j);
+      }
+      __syncthreads();
+    }
+  } else {
+    for (int mm = 2; mm <= C; mm <<= 1) {
+      for (int d = mm >> 1; d >= 1; d >>= 1) {
+        const int stride = d == (mm >> 1) ? 0 : d;
+        for (int p = threadIdx.x; p < pairs; p += blockDim.x) {
+          int i, j;
+          stagePair(p, mm, stride, i, j);
+          if (j < cnt) compareExchange(sKey, sId, sSrc, i, j);
+        }
+        __syncthreads();
+      }
+    }
+  }
+  for (int t = threadIdx.x; t < cnt; t += blockDim.x) {
+    key[base + t] = sKey[t];
+    id[base + t] = sId[t];
+    src[base + t] = sSrc[t];
+  }
+}
+
+// One stage (flip when d == 0) of merge size mm over every line of the batch.
+__global__ void longStage(float* key, std::uint32_t* id, std::uint32_t* src, int n, int nl, int P, int mm, int d) {
+  const long long halfP = P >> 1, pairs = halfP * nl;
+  for (long long q = blockIdx.x * (long long)blockDim.x + threadIdx.x; q < pairs; q += (long long)gridDim.x * blockDim.x) {
+    const long long line = q / halfP;
+    int i, j;
+    stagePair(int(q % halfP), mm, d, i, j);
+    if (j < n) compareExchange(key, id, src, std::size_t(line) * n + i, std::size_t(line) * n + j);
+  }
+}
+
+__global__ void longGather(ConstStateView s, LineSet ls, long long L0, int nl, const std::uint32_t* src, StateView tmp) {
+  const std::size_t m = std::size_t(nl) * ls.n;
+  for (std::size_t e = blockIdx.x * std::size_t(blockDim.x) + threadIdx.x; e < m; e += std::size_t(gridDim.x) * blockDim.x) {
+    const int line = int(e / ls.n);
+    const std::size_t c = ls.cell(L0 + line, int(src[e]));
+    tmp.posp[e] = s.posp[c];
+    tmp.veld[e] = s.veld[c];
+    tmp.id[e] = s.id[c];
+  }
+}
+
+__global__ void longScatter(ConstStateView tmp, LineSet ls, long long L0, int nl, StateView s) {
+  const std::size_t m = std::size_t(nl) * ls.n;
+  for (std::size_t e = blockIdx.x * std::size_t(blockDim.x) + threadIdx.x; e < m; e += std::size_t(gridDim.x) * blockDim.x) {
+    const int line = int(e / ls.n), t = int(e % ls.n);
+    const std::size_t c = ls.cell(L0 + line, t);
+    s.posp[c] = tmp.posp[e];
+    s.veld[c] = tmp.veld[e];
+    s.id[c] = tmp.id[e];
+  }
+}
+
+unsigned gridFor(std::size_t work, unsigned threads, int smCount) {
+  const std::size_t want = (work + threads - 1) / threads, cap = std::size_t(smCount) * 32;
+  return unsigned(std::max<std::size_t>(1, std::min(want, cap)));
+}
+
+}  // namespace
+
+void LineSorter::configure(const DeviceInfo& dev, const NgridTuning& t) {
+  smemOptin_ = dev.sharedPerBlockOptin;
+  smCount_ = dev.smCount;
+  // The longest line whose tile of one line fits one block's shared memory (sources are 16-bit).
+  int cap = int(std::min<std::size_t>(65535, (smemOptin_ - 64) / kSharedBytesPerElement));
+  while (cap > 1 && sharedSortBytes(1, cap) > smemOptin_) --cap;
+  maxShared_ = t.maxSharedLine > 0 ? std::min(t.maxSharedLine, cap) : cap;
+  int c = 2;
+  while (std::size_t(c) * 2 * 12 <= smemOptin_ && c * 2 <= 16384) c *= 2;
+  if (t.globalChunk > 0) {
+    if (t.globalChunk < 2 || (t.globalChunk & (t.globalChunk - 1)))
+      throw std::invalid_argument("CUDA backend: globalChunk must be a power of two >= 2, got " +
+                                  std::to_string(t.globalChunk));
+    c = std::min(c, t.globalChunk);
+  }
+  chunk_ = c;
+  NGRID_CUDA_CHECK(cudaFuncSetAttribute(sortLinesShared<true>, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));
+  NGRID_CUDA_CHECK(cudaFuncSetAttribute(sortLinesShared<false>, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));
+  NGRID_CUDA_CHECK(cudaFuncSetAttribute(longChunk, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));
+}
+
+std::size_t LineSorter::scratchBytes() const { return key_.bytes() + ids_.bytes() + src_.bytes() + tmp_.bytes(); }
+
+void LineSorter::sort(StateView s, GridDims g, int axis, int k0, int k1, cudaStream_t stream) {
+  if (axis < 0 || axis > 2) throw std::invalid_argument("sortLines: axis must be 0, 1 or 2, got " + std::to_string(axis));
+  if (k0 < 0 || k1 > g.nz || k0 > k1)
+    throw std::invalid_argument("sortLines: layers [" + std::to_string(k0) + ", " + std::to_string(k1) +
+                                ") outside the grid's " + std::to_string(g.nz));
+  const LineSet ls = lineSet(g, axis, k0, k1);
+  if (ls.n <= 1 || ls.lines <= 0) return;
+  if (ls.n <= maxShared_) sortShared(s, g, axis, k0, k1, stream);
+  else sortGlobal(s, g, axis, k0, k1, stream);
+}
+
+void LineSorter::sortShared(StateView s, GridDims g, int axis, int k0, int k1, cudaStream_t stream) {
+  const LineSet ls = lineSet(g, axis, k0, k1);
+  const int n = ls.n, P = ceilPow2(n);
+  // About 2048 elements a tile; at least 16 adjacent lines where they fit, for coalesced access.
+  int lpb = int(std::min<long long>(ls.lines, std::max(2048 / n, 16)));
+  while (lpb > 1 && sharedSortBytes(lpb, n) > smemOptin_) --lpb;
+  const unsigned threads = unsigned(std::min(1024, std::max(32, ((lpb * (P / 2) + 31) / 32) * 32)));
+  const unsigned blocks = unsigned((ls.lines + lpb - 1) / lpb);
+  const std::size_t bytes = sharedSortBytes(lpb, n);
+  if (axis == 0) sortLinesShared<false><<<blocks, threads, bytes, stream>>>(s, ls, lpb, P);
+  else sortLinesShared<true><<<blocks, threads, bytes, stream>>>(s, ls, lpb, P);
+  NGRID_CUDA_CHECK_LAUNCH("sortLinesShared");
+}
+
+void LineSorter::sortGlobal(StateView s, GridDims g, int axis, int k0, int k1, cudaStream_t stream) {
+  const LineSet ls = lineSet(g, axis, k0, k1);
+  const int n = ls.n, P = ceilPow2(n), C = std::min(chunk_, P);
+  const std::size_t total = std::size_t(n) * std::size_t(ls.lines);
+  const std::size_t want = std::min<std::size_t>(std::size_t(1) << 22, std::max<std::size_t>(total / 8, std::size_t(1) << 16));
+  const int batch = int(std::max<std::size_t>(1, std::min<std::size_t>(std::size_t(ls.lines), want / n)));
+  const std::size_t elems = std::size_t(batch) * n;
+  if (key_.size() < elems) {
+    key_.allocate(elems, "sort scratch (keys)");
+    ids_.allocate(elems, "sort scratch (ids)");
+    src_.allocate(elems, "sort scratch (sources)");
+    tmp_.allocate(elems, "sort scratch (state)");
+  }
+  const unsigned threads = 256;
+  const unsigned chunkThreads = unsigned(std::min(1024, std::max(32, C / 2)));
+  const std::size_t chunkBytes = std::size_t(C) * 12;
+  for (long long L0 = 0; L0 < ls.lines; L0 += batch) {
+    const int nl = int(std::min<long long>(batch, ls.lines - L0));
+    const std::size_t m = std::size_t(nl) * n;
+    const unsigned chunks = unsigned(nl * ((n + C - 1) / C));
+    longLoad<<<gridFor(m, threads, smCount_), threads, 0, stream>>>(ConstStateView{s.posp, s.veld, s.id}, ls, L0, nl,
+                                                                     key_.get(), ids_.get(), src_.get());
+    NGRID_CUDA_CHECK_LAUNCH("longLoad");
+    longChunk<<<chunks, chunkThreads, chunkBytes, stream>>>(key_.get(), ids_.get(), src_.get(), n, C, false);
+    NGRID_CUDA_CHECK_LAUNCH("longChunk");
+    for (int mm = 2 * C; mm <= P; mm <<= 1) {
+      for (int d = mm >> 1; d >= C; d >>= 1) {
+        longStage<<<gridFor(std::size_t(nl) * (P / 2), threads, smCount_), threads, 0, stream>>>(
+            key_.get(), ids_.get(), src_.get(), n, nl, P, mm, d == (mm >> 1) ? 0 : d);
+        NGRID_CUDA_CHECK_LAUNCH("longStage");
+      }
+      longChunk<<<chunks, chunkThreads, chunkBytes, stream>>>(key_.get(), ids_.get(), src_.get(), n, C, true);
+      NGRID_CUDA_CHECK_LAUNCH("longChunk");
+    }
+    longGather<<<gridFor(m, threads, smCount_), threads, 0, stream>>>(ConstStateView{s.posp, s.veld, s.id}, ls, L0, nl,
+                                                                       src_.get(), tmp_.view());
+    NGRID_CUDA_CHECK_LAUNCH("longGather");
+    longScatter<<<gridFor(m, threads, smCount_), threads, 0, stream>>>(tmp_.cview(), ls, L0, nl, s);
+    NGRID_CUDA_CHECK_LAUNCH("longScatter");
+  }
+}
+
+}  // namespace ngrid::cuda

@@ -1,0 +1,15 @@
+# GPU tests: label gpu, run on a machine with a CUDA device (`ctest -L gpu`); CI only builds them.
+# Without a device they fail rather than skip.
+add_executable(ngrid_gpu_tests
+  test_gpu_sort.cpp
+  test_gpu_step.cpp
+  test_gpu_comparator.cpp
+  test_gpu_errors.cpp)
+target_link_libraries(ngrid_gpu_tests PRIVATE ngrid_core ngrid_cuda GTest::gtest GTest::gtest_main)
+# Discovery runs the binary at test time (no device needed to build).
+gtest_discover_tests(ngrid_gpu_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+                     PROPERTIES LABELS gpu ENVIRONMENT "OMP_NUM_THREADS=8" TIMEOUT 600)
+
+# Not a test: the GPU stage timings at large sizes (bench/gpu/README.md).
+add_executable(ngrid_gpu_steps ${CMAKE_SOURCE_DIR}/bench/gpu/gpu_steps.cpp)
+target_link_libraries(ngrid_gpu_steps PRIVATE ngrid_core ngrid_cuda)

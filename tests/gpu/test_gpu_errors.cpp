@@ -1,0 +1,62 @@
+// CUDA errors become exceptions that name the call, the file and the line; running out of GPU
+// memory says how many particles would fit.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+#include "gpu_test_util.hpp"
+#include "src/scene.hpp"
+#include "src/simulation.hpp"
+
+namespace ngrid::gputest {
+namespace {
+
+std::string messageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(GpuTest, LaunchErrorBecomesExceptionNamingCallFileAndLine) {
+  const std::string m = messageOf([] { cuda::triggerErrorForTest(0); });
+  ASSERT_FALSE(m.empty()) << "no exception";
+  EXPECT_NE(m.find("tooLargeBlock"), std::string::npos) << m;
+  EXPECT_NE(m.find("cuda_backend.cu:"), std::string::npos) << m;
+  EXPECT_NE(m.find("cudaErrorInvalidConfiguration"), std::string::npos) << m;
+  // The error is cleared: the device still works.
+  Simulation sim(defaultScene(), SimulationOptions{"cuda", "", 0, -1});
+  sim.advance();
+  EXPECT_EQ(sim.solver().firstBadCell(), -1);
+}
+
+TEST_F(GpuTest, BadDeviceIndexIsAnError) {
+  const std::string m = messageOf([] { makeNgridBackend(BackendKind::Cuda, 999); });
+  EXPECT_NE(m.find("device 999"), std::string::npos) << m;
+}
+
+TEST_F(GpuTest, OutOfMemorySaysHowManyParticlesFit) {
+  const std::size_t cells = std::size_t(1) << 38;  // 2.7e11 cells: about 20 TB
+  const std::string m = messageOf([&] { cuda::probeNgridAllocation(0, cells); });
+  ASSERT_FALSE(m.empty()) << "no exception";
+  EXPECT_NE(m.find("out of GPU memory"), std::string::npos) << m;
+  EXPECT_NE(m.find("particles would fit"), std::string::npos) << m;
+  EXPECT_NE(m.find(std::to_string(cells)), std::string::npos) << m;
+  // A size that fits allocates.
+  EXPECT_NO_THROW(cuda::probeNgridAllocation(0, std::size_t(1) << 20));
+}
+
+TEST_F(GpuTest, LoadOfMismatchedGridIsAnError) {
+  auto gpu = makeNgridBackend(BackendKind::Cuda, 0);
+  HostState s;
+  s.dims = {4, 4, 4};
+  s.resize(10);
+  EXPECT_THROW(gpu->load(s), std::logic_error);
+  EXPECT_THROW(gpu->sortLines(3, 0, 1), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ngrid::gputest
