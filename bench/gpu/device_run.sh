@@ -2,7 +2,7 @@
 # One device call: the gpu tests of both builds, then the stage timings. Logs under $OUT, a short
 # summary printed last. Run from the project root after `source .device/setup.sh`, carrying
 # .device, build-h100/tests/gpu, build-h100-repro/tests/gpu and build-h100/ngrid.
-#   bash bench/gpu/device_run.sh [tests|bench|all] [extra sizes for ngrid_gpu_steps]
+#   bash bench/gpu/device_run.sh [tests|bench|all] [large sizes for ngrid_gpu_steps, e.g. 536870912]
 set -u -o pipefail
 what=${1:-all}
 big=${2:-}
@@ -11,29 +11,32 @@ mkdir -p "$O"
 S=$O/summary.txt
 : >"$S"
 { nvidia-smi --query-gpu=name,memory.total,clocks.sm,clocks.max.sm,clocks.mem,power.draw --format=csv;
-  ldd build-h100/ngrid | grep -E "toml|not found"; } >"$O/env.txt" 2>&1
-head -3 "$O/env.txt" >>"$S"
+  ldd build-h100/ngrid | grep -E "toml|not found"; } >>"$S" 2>&1
 if [[ $what == tests || $what == all ]]; then
   for b in build-h100 build-h100-repro; do
     (cd $b/tests/gpu && timeout 400 ctest -L gpu --output-on-failure --timeout 300) >"$O/ctest_${b#build-}.log" 2>&1
     echo "ctest -L gpu in $b: rc=$?" >>"$S"
-    grep -E "tests passed|tests failed|\*\*\*Failed|Failed|SKIPPED \(fast|\[fast vs cpu|\[long run|\[comparator" "$O/ctest_${b#build-}.log" | grep -v "^ *[0-9]*/[0-9]* Test.*Passed" | head -30 >>"$S"
+    grep -E "tests passed|tests failed|\*\*\*Failed|Failed  |SKIPPED \(fast|\[fast vs cpu|\[long run|\[comparator" "$O/ctest_${b#build-}.log" | head -30 >>"$S"
   done
 fi
 if [[ $what == bench || $what == all ]]; then
   T=build-h100/tests/gpu/ngrid_gpu_steps
+  cuobjdump -sass $T | awk '/Function : /{p = ($0 ~ /gatherTiledILb[01]ELi2ELi32ELi16/)} p' >"$O/gather.sass" 2>&1
   {
-    for g in tiled tiledp direct; do timeout 120 $T --sizes 1048576 --gather $g --steps 30 --warmup 10; done
-    timeout 120 $T --sizes 1048576 --gather tiled --uniform --ngrid-off --steps 30 --warmup 10
-    for g in tiled direct; do timeout 120 $T --sizes 1048576 --gather $g --stencil 2,2,4 --steps 30 --warmup 10; done
+    for g in tiled tiled1 tiled4 direct; do timeout 120 $T --sizes 1048576 --gather $g --steps 30 --warmup 10; done
+    timeout 120 $T --sizes 1048576 --uniform --ngrid-off --steps 30 --warmup 10
+    for g in tiled tiled4 direct; do timeout 120 $T --sizes 1048576 --gather $g --stencil 2,2,4 --steps 30 --warmup 10; done
     timeout 200 $T --sizes 4194304,16777216,67108864 --steps 20 --warmup 5 --uniform
     [[ -n $big ]] && timeout 300 $T --sizes "$big" --steps 5 --warmup 2
   } 2>&1 | grep -v "^| method\|^|---" >"$O/steps.log"
-  timeout 300 build-h100/ngrid bench --backend cuda --sizes 1048576 --no-accuracy --steps 30 --warmup 10 \
-    --json "$O/bench.json" >"$O/bench.log" 2>&1
-  echo "ngrid bench rc=$?" >>"$S"
-  tail -4 "$O/bench.log" >>"$S"
+  for st in default 224; do
+    extra=(); [[ $st == 224 ]] && extra=(--set stencil.rx=2 --set stencil.ry=2 --set stencil.rz=4)
+    timeout 300 build-h100/ngrid bench --backend cuda --sizes 1048576 --no-accuracy --steps 30 --warmup 10 \
+      "${extra[@]}" --json "$O/bench_$st.json" >>"$O/bench.log" 2>&1
+    echo "ngrid bench (stencil $st) rc=$?" >>"$S"
+  done
+  grep "^| [0-9]" "$O/bench.log" >>"$S"
   echo "| method | particles | grid (stencil) | maintain ms | density ms | forces ms | step ms | B/particle | device |" >>"$S"
-  cut -c1-230 "$O/steps.log" >>"$S"
+  cut -c1-250 "$O/steps.log" >>"$S"
 fi
 cat "$S"

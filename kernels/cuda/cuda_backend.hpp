@@ -19,10 +19,11 @@ bool reproducibleBuild();
 
 // Knobs for tests and benchmarks; the defaults are what the program uses.
 struct NgridTuning {
-  // Density and forces: "tiled" (a block stages (i, j) tiles of the stencil's layers in shared
-  // memory and walks k), "tiledp" (the same, but forces stage positions only and read neighbours'
-  // velocities from global memory) or "direct" (one thread per cell, neighbours straight from
-  // global memory). Empty: the environment variable NGRID_CUDA_GATHER, else "tiled".
+  // Density and forces: "tiled" (a block stages (i, j) tiles of the layers its stencil reaches in
+  // shared memory and walks k; each thread computes 2 cells stacked in k, sharing neighbour loads),
+  // "tiled1" / "tiled4" (1 or 4 cells per thread), or "direct" (one thread per cell, neighbours
+  // straight from global memory through gatherDensityCell / gatherForcesCell).
+  // Empty: the environment variable NGRID_CUDA_GATHER, else "tiled".
   std::string gather;
   // Lines longer than this are sorted through global memory; 0: as many as one block's shared
   // memory holds on the device.

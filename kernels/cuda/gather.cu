@@ -1,5 +1,8 @@
 #include <algorithm>
 #include <cstdlib>
+#include <map>
+#include <tuple>
+#include <type_traits>
 #include <sstream>
 #include <stdexcept>
 
@@ -42,43 +45,38 @@ __global__ void forcesDirect(ConstStateView src, StateView dst, GridDims g, cons
 }
 
 // ---- tiled: a block owns a TI x TJ tile of (i, j) and walks k through a chunk of layers,
-// keeping the 2 hz + 1 layers its stencil reaches, with an (hx, hy) halo, in a shared-memory ring.
-// Each cell still sums its neighbours in stencil order with the same accumulators. ----
+// keeping the layers its stencil reaches, with an (hx, hy) halo, in a shared-memory ring of
+// positions. Each thread computes CPT cells stacked in k, (i, j, k) .. (i, j, k + CPT - 1), which
+// share most neighbours: the program visits the union of their stencils, layer by layer and
+// (dj, di) in order within a layer, and flags which cells take each entry, so that every cell
+// still adds its neighbours in its own stencil order. ----
 
-struct TiledStencil {
-  const int2* entries;  // (di, dj) in stencil order
-  const int4* runs;     // (begin, end, dk, 0): the stencil's contiguous runs of equal dk
-  int nEntries, nRuns, hx, hy, hz;
+struct Program {
+  const int4* entries;  // (di, dj, flags: bit c for cell c, 0)
+  const int4* groups;   // (begin, end, r, 0): entries on layer k + r, r ascending
+  int nEntries, nGroups, hx, hy, hz;
 };
 
-// What a tiled kernel computes and stages: density (positions staged), forces with positions and
-// velocities staged, or forces with positions staged and neighbours' velocities read from global
-// memory (half the shared memory, so twice the resident warps).
-enum Kind : int { kDensityKind = 0, kForcesShared = 1, kForcesGlobalVel = 2 };
+__host__ __device__ constexpr int ringLayers(int hz, int cpt) { return 2 * hz + cpt; }
 
-__host__ __device__ constexpr int stagedArrays(int kind) { return kind == kForcesShared ? 2 : 1; }
-
-std::size_t tiledSmem(int kind, int TI, int TJ, const TiledStencil& st) {
-  const std::size_t plane = std::size_t(TI + 2 * st.hx) * std::size_t(TJ + 2 * st.hy);
-  return std::size_t(stagedArrays(kind)) * std::size_t(2 * st.hz + 1) * plane * sizeof(Vec4) +
-         std::size_t(st.nEntries + st.nRuns) * sizeof(int4);
+std::size_t tiledSmem(int cpt, int TI, int TJ, const Program& pg) {
+  const std::size_t plane = std::size_t(TI + 2 * pg.hx) * std::size_t(TJ + 2 * pg.hy);
+  return std::size_t(ringLayers(pg.hz, cpt)) * plane * sizeof(Vec4) + std::size_t(pg.nEntries + pg.nGroups) * sizeof(int4);
 }
 
-template <int kKind, int TI, int TJ>
+template <bool kForces, int CPT, int TI, int TJ>
 __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateView dst, GridDims g, int k0, int k1,
-                                                      int kChunk, TiledStencil st, SphParams p, BadFlags* bad,
-                                                      int call) {
-  constexpr bool kForces = kKind != kDensityKind;
+                                                      int kChunk, Program pg, SphParams p, float h2Loose,
+                                                      BadFlags* bad, int call) {
   extern __shared__ __align__(16) unsigned char smem[];
-  const int TW = TI + 2 * st.hx, TH = TJ + 2 * st.hy, plane = TW * TH, R = 2 * st.hz + 1;
+  const int TW = TI + 2 * pg.hx, TH = TJ + 2 * pg.hy, plane = TW * TH, R = ringLayers(pg.hz, CPT);
   Vec4* sPos = reinterpret_cast<Vec4*>(smem);
-  Vec4* sVel = sPos + std::size_t(R) * plane;  // kForcesShared only
-  int4* sRun = reinterpret_cast<int4*>(sPos + std::size_t(stagedArrays(kKind)) * R * plane);
-  int4* sEnt = sRun + st.nRuns;  // (di, dj, offset in a staged layer, 0)
-  for (int s = threadIdx.x; s < st.nRuns; s += blockDim.x) sRun[s] = st.runs[s];
-  for (int s = threadIdx.x; s < st.nEntries; s += blockDim.x) {
-    const int2 d = st.entries[s];
-    sEnt[s] = make_int4(d.x, d.y, d.y * TW + d.x, 0);
+  int4* sGrp = reinterpret_cast<int4*>(sPos + std::size_t(R) * plane);
+  int4* sEnt = sGrp + pg.nGroups;  // (offset in a staged layer, flags, di, dj)
+  for (int s = threadIdx.x; s < pg.nGroups; s += blockDim.x) sGrp[s] = pg.groups[s];
+  for (int s = threadIdx.x; s < pg.nEntries; s += blockDim.x) {
+    const int4 e = pg.entries[s];
+    sEnt[s] = make_int4(e.y * TW + e.x, e.z, e.x, e.y);
   }
 
   const int i0 = blockIdx.x * TI, j0 = blockIdx.y * TJ;
@@ -86,116 +84,187 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
   const int tx = threadIdx.x % TI, ty = threadIdx.x / TI;
   const int i = i0 + tx, j = j0 + ty;
   const bool active = i < g.nx && j < g.ny;
-  // Every stencil neighbour of every cell of the tile lies inside the grid in i and j.
-  const bool interior = i0 - st.hx >= 0 && j0 - st.hy >= 0 && i0 + TI + st.hx <= g.nx && j0 + TJ + st.hy <= g.ny;
-  const int kBase = kb - st.hz;  // slot of layer kk: (kk - kBase) % R
+  // Every stencil neighbour of the tile lies inside the grid in i and j: no per-entry checks.
+  const bool interior = i0 - pg.hx >= 0 && j0 - pg.hy >= 0 && i0 + TI + pg.hx <= g.nx && j0 + TJ + pg.hy <= g.ny;
+  const int kBase = kb - pg.hz;  // slot of layer kk: (kk - kBase) % R
+  const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
 
   auto loadLayer = [&](int kk) {
     if (kk < 0 || kk >= g.nz) return;
     const int base = ((kk - kBase) % R) * plane;
     for (int e = threadIdx.x; e < plane; e += TI * TJ) {
-      const int gi = i0 - st.hx + e % TW, gj = j0 - st.hy + e / TW;
+      const int gi = i0 - pg.hx + e % TW, gj = j0 - pg.hy + e / TW;
       if (gi < 0 || gj < 0 || gi >= g.nx || gj >= g.ny) continue;
-      const std::size_t c = g.index(gi, gj, kk);
-      sPos[base + e] = src.posp[c];
-      if (kKind == kForcesShared) sVel[base + e] = src.veld[c];
+      sPos[base + e] = src.posp[g.index(gi, gj, kk)];
     }
   };
-  for (int kk = kb - st.hz; kk < kb + st.hz; ++kk) loadLayer(kk);
-  const int center = (ty + st.hy) * TW + tx + st.hx;
+  for (int kk = kb - pg.hz; kk < kb + pg.hz; ++kk) loadLayer(kk);
+  const int center = (ty + pg.hy) * TW + tx + pg.hx;
 
-  for (int k = kb; k < ke; ++k) {
-    loadLayer(k + st.hz);
+  for (int k = kb; k < ke; k += CPT) {
+#pragma unroll
+    for (int c = 0; c < CPT; ++c) loadLayer(k + pg.hz + c);
     __syncthreads();
-    if (active) {
-      const std::size_t c = g.index(i, j, k);
-      const int here = ((k - kBase) % R) * plane + center;
-      Vec4 pi = sPos[here];
-      Vec4 vi = kKind == kForcesShared ? sVel[here] : src.veld[c];
-      const std::uint32_t id = src.id[c];
-      bool ok = true;
-      if (!isFiller(id, p)) {
-        if (kForces) {
-          ForceAccumulator acc;
-          for (int r = 0; r < st.nRuns; ++r) {
-            const int4 run = sRun[r];
-            const int kk = k + run.z;
-            if (kk < 0 || kk >= g.nz) continue;
-            const int base = ((kk - kBase) % R) * plane + center;
-            const std::ptrdiff_t gbase = std::ptrdiff_t(c) + std::ptrdiff_t(run.z) * g.nx * g.ny;
-            for (int s = run.x; s < run.y; ++s) {
-              const int4 d = sEnt[s];
-              if (!interior) {
-                const int ii = i + d.x, jj = j + d.y;
-                if (ii < 0 || jj < 0 || ii >= g.nx || jj >= g.ny) continue;
-              }
-              const int q = base + d.z;
-              if (kKind == kForcesShared) acc.add(pi, vi, sPos[q], sVel[q], p);
-              else acc.add(pi, vi, sPos[q], src.veld[gbase + std::ptrdiff_t(d.y) * g.nx + d.x], p);
+    Vec4 pi[CPT], vi[CPT];
+    std::uint32_t id[CPT];
+    bool take[CPT];  // the cell exists and is a real particle
+#pragma unroll
+    for (int c = 0; c < CPT; ++c) {
+      const bool on = active && k + c < ke;
+      if (on) {
+        const std::size_t cc = g.index(i, j, k + c);
+        pi[c] = sPos[((k + c - kBase) % R) * plane + center];
+        vi[c] = src.veld[cc];
+        id[c] = src.id[cc];
+      } else {
+        pi[c] = Vec4{0, 0, 0, 0}, vi[c] = Vec4{0, 0, 0, 0}, id[c] = 0;
+      }
+      take[c] = on && !isFiller(id[c], p);
+    }
+    bool ok[CPT];
+    if (kForces) {
+      ForceAccumulator acc[CPT];
+      for (int r = 0; r < pg.nGroups; ++r) {
+        const int4 grp = sGrp[r];
+        const int kk = k + grp.z;
+        if (kk < 0 || kk >= g.nz) continue;
+        const Vec4* lay = sPos + ((kk - kBase) % R) * plane + center;
+        const std::size_t nbase = layer * std::size_t(kk) + std::size_t(j) * g.nx + std::size_t(i);
+        // Chunks of 32 entries: a cheap distance test marks the neighbours within h (a hair
+        // wider, so that the mark never drops one the exact test in acc.add keeps), then the full
+        // pair term runs for the marked ones only, in order: the warp no longer pays the pair term
+        // wherever any one lane needs it.
+        for (int cb = grp.x; cb < grp.y; cb += 32) {
+          const int m = min(32, grp.y - cb);
+          unsigned mask[CPT];
+#pragma unroll
+          for (int c = 0; c < CPT; ++c) mask[c] = 0u;
+          for (int t = 0; t < m; ++t) {
+            const int4 e = sEnt[cb + t];
+            if (!interior) {
+              const int ii = i + e.z, jj = j + e.w;
+              if (ii < 0 || jj < 0 || ii >= g.nx || jj >= g.ny) continue;
+            }
+            const Vec4 q = lay[e.x];
+#pragma unroll
+            for (int c = 0; c < CPT; ++c) {
+              const float dx = pi[c].x - q.x, dy = pi[c].y - q.y, dz = pi[c].z - q.z;
+              const float r2 = dx * dx + dy * dy + dz * dz;
+              if (((e.y >> c) & 1) && take[c] && r2 < h2Loose && r2 > 0.0f) mask[c] |= 1u << t;
             }
           }
-          integrateParticle(pi, vi, acc.ax, acc.ay, acc.az, p);
-          ok = finite4(pi) && finite4(vi);
-        } else {
-          DensityAccumulator acc;
-          for (int r = 0; r < st.nRuns; ++r) {
-            const int4 run = sRun[r];
-            const int kk = k + run.z;
-            if (kk < 0 || kk >= g.nz) continue;
-            const int base = ((kk - kBase) % R) * plane + center;
-            for (int s = run.x; s < run.y; ++s) {
-              const int4 d = sEnt[s];
-              if (!interior) {
-                const int ii = i + d.x, jj = j + d.y;
-                if (ii < 0 || jj < 0 || ii >= g.nx || jj >= g.ny) continue;
-              }
-              acc.add(pi, sPos[base + d.z], p);
+#pragma unroll
+          for (int c = 0; c < CPT; ++c) {
+            unsigned mk = mask[c];
+            while (mk) {
+              const int t = __ffs(int(mk)) - 1;
+              mk &= mk - 1;
+              const int4 e = sEnt[cb + t];
+              const Vec4 q = lay[e.x];
+              const Vec4 w = src.veld[nbase + std::ptrdiff_t(e.w) * g.nx + e.z];
+              acc[c].add(pi[c], vi[c], q, w, p);
             }
           }
-          vi.w = acc.density(p);
-          pi.w = pressureOf(vi.w, p);
         }
       }
-      dst.posp[c] = pi;
-      dst.veld[c] = vi;
-      dst.id[c] = id;
-      if (kForces && !ok) markBad(bad, call, (long long)c);
+#pragma unroll
+      for (int c = 0; c < CPT; ++c) {
+        ok[c] = true;
+        if (take[c]) {
+          integrateParticle(pi[c], vi[c], acc[c].ax, acc[c].ay, acc[c].az, p);
+          ok[c] = finite4(pi[c]) && finite4(vi[c]);
+        }
+      }
+    } else {
+      DensityAccumulator acc[CPT];
+      for (int r = 0; r < pg.nGroups; ++r) {
+        const int4 grp = sGrp[r];
+        const int kk = k + grp.z;
+        if (kk < 0 || kk >= g.nz) continue;
+        const Vec4* lay = sPos + ((kk - kBase) % R) * plane + center;
+        if (interior) {
+#pragma unroll 4
+          for (int s = grp.x; s < grp.y; ++s) {
+            const int2 e = *reinterpret_cast<const int2*>(&sEnt[s]);
+            const Vec4 q = lay[e.x];
+#pragma unroll
+            for (int c = 0; c < CPT; ++c)
+              if ((e.y >> c) & 1) acc[c].add(pi[c], q, p);
+          }
+        } else {
+          for (int s = grp.x; s < grp.y; ++s) {
+            const int4 e = sEnt[s];
+            const int ii = i + e.z, jj = j + e.w;
+            if (ii < 0 || jj < 0 || ii >= g.nx || jj >= g.ny) continue;
+            const Vec4 q = lay[e.x];
+#pragma unroll
+            for (int c = 0; c < CPT; ++c)
+              if ((e.y >> c) & 1) acc[c].add(pi[c], q, p);
+          }
+        }
+      }
+#pragma unroll
+      for (int c = 0; c < CPT; ++c) {
+        ok[c] = true;
+        if (take[c]) {
+          vi[c].w = acc[c].density(p);
+          pi[c].w = pressureOf(vi[c].w, p);
+        }
+      }
+    }
+#pragma unroll
+    for (int c = 0; c < CPT; ++c) {
+      if (!(active && k + c < ke)) continue;
+      const std::size_t cc = g.index(i, j, k + c);
+      dst.posp[cc] = pi[c];
+      dst.veld[cc] = vi[c];
+      dst.id[cc] = id[c];
+      if (kForces && !ok[c]) markBad(bad, call, (long long)cc);
     }
     __syncthreads();
   }
 }
 
-// The tile shapes, largest first; the first whose shared memory fits the device is used.
+// Tile shapes, largest first; the first whose shared memory fits the device is used.
 struct TileShape {
   int ti, tj;
 };
 constexpr TileShape kShapes[] = {{32, 16}, {32, 8}, {32, 4}, {16, 4}};
 constexpr int kNumShapes = int(sizeof(kShapes) / sizeof(kShapes[0]));
 
-template <int kKind>
-const void* tiledKernelOf(int v) {
+template <bool kForces, int CPT>
+const void* kernelOf(int v) {
   switch (v) {
-    case 0: return reinterpret_cast<const void*>(gatherTiled<kKind, 32, 16>);
-    case 1: return reinterpret_cast<const void*>(gatherTiled<kKind, 32, 8>);
-    case 2: return reinterpret_cast<const void*>(gatherTiled<kKind, 32, 4>);
-    default: return reinterpret_cast<const void*>(gatherTiled<kKind, 16, 4>);
+    case 0: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 32, 16>);
+    case 1: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 32, 8>);
+    case 2: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 32, 4>);
+    default: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 16, 4>);
   }
 }
 
-const void* tiledKernel(int kind, int v) {
-  return kind == kDensityKind ? tiledKernelOf<kDensityKind>(v)
-                              : (kind == kForcesShared ? tiledKernelOf<kForcesShared>(v) : tiledKernelOf<kForcesGlobalVel>(v));
+const void* tiledKernel(bool forces, int cpt, int v) {
+  if (forces) return cpt == 1 ? kernelOf<true, 1>(v) : (cpt == 2 ? kernelOf<true, 2>(v) : kernelOf<true, 4>(v));
+  return cpt == 1 ? kernelOf<false, 1>(v) : (cpt == 2 ? kernelOf<false, 2>(v) : kernelOf<false, 4>(v));
 }
 
-template <int kKind>
-void launchTiledKind(int v, dim3 grid, std::size_t smem, cudaStream_t s, ConstStateView src, StateView dst, GridDims g,
-                     int k0, int k1, int kChunk, const TiledStencil& st, const SphParams& p, BadFlags* bad, int call) {
+template <bool kForces, int CPT>
+void launchShape(int v, dim3 grid, std::size_t smem, cudaStream_t s, ConstStateView src, StateView dst, GridDims g,
+                 int k0, int k1, int kChunk, const Program& pg, const SphParams& p, float h2Loose, BadFlags* bad,
+                 int call) {
   const unsigned threads = unsigned(kShapes[v].ti * kShapes[v].tj);
   switch (v) {
-    case 0: gatherTiled<kKind, 32, 16><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, st, p, bad, call); break;
-    case 1: gatherTiled<kKind, 32, 8><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, st, p, bad, call); break;
-    case 2: gatherTiled<kKind, 32, 4><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, st, p, bad, call); break;
-    default: gatherTiled<kKind, 16, 4><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, st, p, bad, call); break;
+    case 0:
+      gatherTiled<kForces, CPT, 32, 16><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
+      break;
+    case 1:
+      gatherTiled<kForces, CPT, 32, 8><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
+      break;
+    case 2:
+      gatherTiled<kForces, CPT, 32, 4><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
+      break;
+    default:
+      gatherTiled<kForces, CPT, 16, 4><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
+      break;
   }
   NGRID_CUDA_CHECK_LAUNCH("gatherTiled");
 }
@@ -211,13 +280,17 @@ void GridGather::configure(const DeviceInfo& dev, const std::string& mode) {
     const char* env = std::getenv("NGRID_CUDA_GATHER");
     m = env && *env ? env : "tiled";
   }
-  if (m != "tiled" && m != "tiledp" && m != "direct")
-    throw std::invalid_argument("CUDA backend: gather mode must be tiled, tiledp or direct, got \"" + m + "\"");
+  if (m == "tiled") cellsPerThread_ = 2;
+  else if (m == "tiled1") cellsPerThread_ = 1;
+  else if (m == "tiled4") cellsPerThread_ = 4;
+  else if (m != "direct")
+    throw std::invalid_argument("CUDA backend: gather mode must be tiled, tiled1, tiled4 or direct, got \"" + m + "\"");
   mode_ = m;
-  for (int kind = 0; kind < 3; ++kind)
-    for (int v = 0; v < kNumShapes; ++v)
-      NGRID_CUDA_CHECK(cudaFuncSetAttribute(tiledKernel(kind, v), cudaFuncAttributeMaxDynamicSharedMemorySize,
-                                            int(dev_.sharedPerBlockOptin)));
+  for (bool f : {false, true})
+    for (int cpt : {1, 2, 4})
+      for (int v = 0; v < kNumShapes; ++v)
+        NGRID_CUDA_CHECK(cudaFuncSetAttribute(tiledKernel(f, cpt, v), cudaFuncAttributeMaxDynamicSharedMemorySize,
+                                              int(dev_.sharedPerBlockOptin)));
 }
 
 void GridGather::setStencil(const std::vector<CellOffset>& st) {
@@ -226,25 +299,52 @@ void GridGather::setStencil(const std::vector<CellOffset>& st) {
     throw std::invalid_argument("CUDA backend: a stencil of " + std::to_string(nStencil_) +
                                 " cells does not fit one block's shared memory (" +
                                 std::to_string(dev_.sharedPerBlockOptin) + " bytes)");
-  std::vector<int2> ent(st.size());
-  std::vector<int4> runs;
   hx_ = hy_ = hz_ = 0;
-  for (std::size_t s = 0; s < st.size(); ++s) {
-    ent[s] = make_int2(st[s].di, st[s].dj);
-    hx_ = std::max(hx_, std::abs(st[s].di));
-    hy_ = std::max(hy_, std::abs(st[s].dj));
-    hz_ = std::max(hz_, std::abs(st[s].dk));
-    if (runs.empty() || runs.back().z != st[s].dk) runs.push_back(make_int4(int(s), int(s), st[s].dk, 0));
-    runs.back().y = int(s) + 1;
+  for (const CellOffset& o : st) {
+    hx_ = std::max(hx_, std::abs(o.di));
+    hy_ = std::max(hy_, std::abs(o.dj));
+    hz_ = std::max(hz_, std::abs(o.dk));
   }
-  nRuns_ = int(runs.size());
+  // Several cells per thread need the stencil in (dk, dj, di) order, each offset once (as
+  // buildStencil makes it); any other order is kept exactly with one cell per thread.
+  bool lexicographic = true;
+  for (std::size_t s = 1; s < st.size(); ++s) {
+    const CellOffset a = st[s - 1], b = st[s];
+    if (!(a.dk < b.dk || (a.dk == b.dk && (a.dj < b.dj || (a.dj == b.dj && a.di < b.di))))) lexicographic = false;
+  }
+  const int cpt = lexicographic ? cellsPerThread_ : 1;
+  std::vector<int4> ent, grp;
+  if (cpt == 1) {
+    for (std::size_t s = 0; s < st.size(); ++s) {
+      if (grp.empty() || grp.back().z != st[s].dk) grp.push_back(make_int4(int(s), int(s), st[s].dk, 0));
+      grp.back().y = int(s) + 1;
+      ent.push_back(make_int4(st[s].di, st[s].dj, 1, 0));
+    }
+  } else {
+    std::map<std::tuple<int, int, int>, bool> in;
+    for (const CellOffset& o : st) in[{o.dk, o.dj, o.di}] = true;
+    for (int r = -hz_; r <= hz_ + cpt - 1; ++r) {
+      const int begin = int(ent.size());
+      for (int dj = -hy_; dj <= hy_; ++dj)
+        for (int di = -hx_; di <= hx_; ++di) {
+          int flags = 0;
+          for (int c = 0; c < cpt; ++c)
+            if (in.count({r - c, dj, di})) flags |= 1 << c;
+          if (flags) ent.push_back(make_int4(di, dj, flags, 0));
+        }
+      if (int(ent.size()) > begin) grp.push_back(make_int4(begin, int(ent.size()), r, 0));
+    }
+  }
+  progCpt_ = cpt;
+  nEntries_ = int(ent.size());
+  nGroups_ = int(grp.size());
   offsets_.allocate(st.size(), "stencil");
-  entries_.allocate(ent.size(), "stencil");
-  runs_.allocate(runs.size(), "stencil");
+  entries_.allocate(ent.size(), "stencil program");
+  groups_.allocate(grp.size(), "stencil program");
   if (!st.empty()) {
     NGRID_CUDA_CHECK(cudaMemcpy(offsets_.get(), st.data(), st.size() * sizeof(CellOffset), cudaMemcpyHostToDevice));
-    NGRID_CUDA_CHECK(cudaMemcpy(entries_.get(), ent.data(), ent.size() * sizeof(int2), cudaMemcpyHostToDevice));
-    NGRID_CUDA_CHECK(cudaMemcpy(runs_.get(), runs.data(), runs.size() * sizeof(int4), cudaMemcpyHostToDevice));
+    NGRID_CUDA_CHECK(cudaMemcpy(entries_.get(), ent.data(), ent.size() * sizeof(int4), cudaMemcpyHostToDevice));
+    NGRID_CUDA_CHECK(cudaMemcpy(groups_.get(), grp.data(), grp.size() * sizeof(int4), cudaMemcpyHostToDevice));
   }
   density_ = plan(false);
   forces_ = plan(true);
@@ -252,36 +352,29 @@ void GridGather::setStencil(const std::vector<CellOffset>& st) {
 
 GridGather::Plan GridGather::plan(bool forces) const {
   Plan pl;
-  if (mode_ == "direct") return pl;
-  const TiledStencil st{entries_.get(), runs_.get(), nStencil_, nRuns_, hx_, hy_, hz_};
-  // tiled: forces stage velocities too where that fits; tiledp: forces stage positions only.
-  std::vector<int> kinds;
-  if (!forces) kinds = {kDensityKind};
-  else if (mode_ == "tiled") kinds = {kForcesShared, kForcesGlobalVel};
-  else kinds = {kForcesGlobalVel};
-  for (int kind : kinds)
-    for (int v = 0; v < kNumShapes; ++v) {
-      const std::size_t smem = tiledSmem(kind, kShapes[v].ti, kShapes[v].tj, st);
-      if (smem > dev_.sharedPerBlockOptin) continue;
-      int bps = 0;
-      NGRID_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&bps, tiledKernel(kind, v),
-                                                                     kShapes[v].ti * kShapes[v].tj, smem));
-      if (bps < 1) continue;
-      pl.kind = kind;
-      pl.variant = v;
-      pl.smem = smem;
-      pl.blocksPerSm = bps;
-      return pl;
-    }
+  if (mode_ == "direct" || nStencil_ == 0) return pl;
+  const Program pg{entries_.get(), groups_.get(), nEntries_, nGroups_, hx_, hy_, hz_};
+  for (int v = 0; v < kNumShapes; ++v) {
+    const std::size_t smem = tiledSmem(progCpt_, kShapes[v].ti, kShapes[v].tj, pg);
+    if (smem > dev_.sharedPerBlockOptin) continue;
+    int bps = 0;
+    NGRID_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&bps, tiledKernel(forces, progCpt_, v),
+                                                                   kShapes[v].ti * kShapes[v].tj, smem));
+    if (bps < 1) continue;
+    pl.shape = v;
+    pl.smem = smem;
+    pl.blocksPerSm = bps;
+    return pl;
+  }
   return pl;  // nothing fits: direct
 }
 
 std::string GridGather::describe() const {
   std::ostringstream os;
   auto one = [&](const Plan& pl) {
-    if (pl.variant < 0) os << "direct";
-    else os << (pl.kind == kForcesGlobalVel ? "tiled-positions " : "tiled ") << kShapes[pl.variant].ti << "x" << kShapes[pl.variant].tj << " (" << pl.smem / 1024 << " KiB, "
-            << pl.blocksPerSm << "/SM)";
+    if (pl.shape < 0) os << "direct";
+    else os << "tiled " << kShapes[pl.shape].ti << "x" << kShapes[pl.shape].tj << "x" << progCpt_ << " ("
+            << pl.smem / 1024 << " KiB, " << pl.blocksPerSm << "/SM)";
   };
   os << "density ";
   one(density_);
@@ -290,29 +383,47 @@ std::string GridGather::describe() const {
   return os.str();
 }
 
-void GridGather::launchTiled(const Plan& pl, ConstStateView src, StateView dst, GridDims g, int k0,
+void GridGather::launchTiled(bool forces, const Plan& pl, ConstStateView src, StateView dst, GridDims g, int k0,
                              int k1, const SphParams& p, BadFlags* bad, int call, cudaStream_t s) {
-  const int ti = kShapes[pl.variant].ti, tj = kShapes[pl.variant].tj;
+  const int ti = kShapes[pl.shape].ti, tj = kShapes[pl.shape].tj, cpt = progCpt_;
   const long long tiles = (long long)((g.nx + ti - 1) / ti) * ((g.ny + tj - 1) / tj);
   const int nk = k1 - k0;
-  // About one block per resident slot: chunks of k as long as that allows.
+  // Chunks of k: a block loads 2 hz halo layers beyond its chunk; pick the chunk (a multiple of
+  // the cells per thread) that minimises waves x (chunk + halo cost).
   const long long slots = (long long)dev_.smCount * pl.blocksPerSm;
-  const int zChunks = int(std::max<long long>(1, std::min<long long>(nk, (slots + tiles - 1) / tiles)));
-  const int kChunk = (nk + zChunks - 1) / zChunks;
+  int kChunk = nk;
+  double best = 1e300;
+  for (int kc = cpt; kc < nk + cpt; kc += cpt) {
+    const long long blocks = tiles * ((nk + kc - 1) / kc);
+    const double waves = double((blocks + slots - 1) / slots);
+    const double cost = waves * (double(std::min(kc, nk)) + 0.15 * 2 * hz_);
+    if (cost < best - 1e-9) best = cost, kChunk = kc;
+  }
   const dim3 grid(unsigned((g.nx + ti - 1) / ti), unsigned((g.ny + tj - 1) / tj), unsigned((nk + kChunk - 1) / kChunk));
-  const TiledStencil st{entries_.get(), runs_.get(), nStencil_, nRuns_, hx_, hy_, hz_};
-  if (pl.kind == kDensityKind)
-    launchTiledKind<kDensityKind>(pl.variant, grid, pl.smem, s, src, dst, g, k0, k1, kChunk, st, p, bad, call);
-  else if (pl.kind == kForcesShared)
-    launchTiledKind<kForcesShared>(pl.variant, grid, pl.smem, s, src, dst, g, k0, k1, kChunk, st, p, bad, call);
-  else
-    launchTiledKind<kForcesGlobalVel>(pl.variant, grid, pl.smem, s, src, dst, g, k0, k1, kChunk, st, p, bad, call);
+  const Program pg{entries_.get(), groups_.get(), nEntries_, nGroups_, hx_, hy_, hz_};
+  // Mark pairs up to a hair beyond h: the exact test of the pair term decides.
+  const float h2Loose = p.h2 * (1.0f + 1.0f / 4096.0f);
+  auto go = [&](auto forcesTag, auto cptTag) {
+    launchShape<decltype(forcesTag)::value, decltype(cptTag)::value>(pl.shape, grid, pl.smem, s, src, dst, g, k0, k1,
+                                                                     kChunk, pg, p, h2Loose, bad, call);
+  };
+  using T = std::true_type;
+  using F = std::false_type;
+  if (forces) {
+    if (cpt == 1) go(T{}, std::integral_constant<int, 1>{});
+    else if (cpt == 2) go(T{}, std::integral_constant<int, 2>{});
+    else go(T{}, std::integral_constant<int, 4>{});
+  } else {
+    if (cpt == 1) go(F{}, std::integral_constant<int, 1>{});
+    else if (cpt == 2) go(F{}, std::integral_constant<int, 2>{});
+    else go(F{}, std::integral_constant<int, 4>{});
+  }
 }
 
 void GridGather::density(ConstStateView src, StateView dst, GridDims g, int k0, int k1, const SphParams& p,
                          cudaStream_t s) {
   if (k1 <= k0 || g.nx <= 0 || g.ny <= 0) return;
-  if (density_.variant >= 0) return launchTiled(density_, src, dst, g, k0, k1, p, nullptr, 0, s);
+  if (density_.shape >= 0) return launchTiled(false, density_, src, dst, g, k0, k1, p, nullptr, 0, s);
   const std::size_t cells = std::size_t(g.nx) * g.ny * std::size_t(k1 - k0);
   densityDirect<<<blocksFor(cells, kDirectThreads), kDirectThreads, nStencil_ * sizeof(CellOffset), s>>>(
       src, dst, g, offsets_.get(), nStencil_, k0, k1, p);
@@ -322,7 +433,7 @@ void GridGather::density(ConstStateView src, StateView dst, GridDims g, int k0, 
 void GridGather::forces(ConstStateView src, StateView dst, GridDims g, int k0, int k1, const SphParams& p,
                         BadFlags* bad, int call, cudaStream_t s) {
   if (k1 <= k0 || g.nx <= 0 || g.ny <= 0) return;
-  if (forces_.variant >= 0) return launchTiled(forces_, src, dst, g, k0, k1, p, bad, call, s);
+  if (forces_.shape >= 0) return launchTiled(true, forces_, src, dst, g, k0, k1, p, bad, call, s);
   const std::size_t cells = std::size_t(g.nx) * g.ny * std::size_t(k1 - k0);
   forcesDirect<<<blocksFor(cells, kDirectThreads), kDirectThreads, nStencil_ * sizeof(CellOffset), s>>>(
       src, dst, g, offsets_.get(), nStencil_, k0, k1, p, bad, call);

@@ -1,6 +1,6 @@
 // Density and forces of the neighbourhood grid on the GPU, over the shared per-particle math
-// (gatherDensityCell / gatherForcesCell and the accumulators of sph_math.hpp), so that the sums
-// run in stencil order exactly as on the CPU.
+// (gatherDensityCell / gatherForcesCell and the accumulators of sph_math.hpp), so that every
+// cell sums its neighbours in stencil order exactly as on the CPU.
 #pragma once
 #include <cuda_runtime.h>
 
@@ -14,32 +14,33 @@ namespace ngrid::cuda {
 
 class GridGather {
  public:
-  // `mode`: "tiled", "tiledp" or "direct" (see NgridTuning::gather).
+  // `mode`: "tiled" (2 cells per thread), "tiled1", "tiled4" or "direct" (see NgridTuning::gather).
   void configure(const DeviceInfo& dev, const std::string& mode);
   void setStencil(const std::vector<CellOffset>& st);
   void density(ConstStateView src, StateView dst, GridDims g, int k0, int k1, const SphParams& p, cudaStream_t s);
   void forces(ConstStateView src, StateView dst, GridDims g, int k0, int k1, const SphParams& p, BadFlags* bad,
               int call, cudaStream_t s);
-  std::size_t deviceBytes() const { return offsets_.bytes() + entries_.bytes() + runs_.bytes(); }
+  std::size_t deviceBytes() const { return offsets_.bytes() + entries_.bytes() + groups_.bytes(); }
   std::string describe() const;
 
  private:
   struct Plan {
-    int kind = 0;      // what the tiled kernel stages (see gather.cu)
-    int variant = -1;  // index of the tile shape, -1: direct
+    int shape = -1;  // index of the tile shape, -1: direct
     std::size_t smem = 0;
     int blocksPerSm = 0;
   };
   Plan plan(bool forces) const;
-  void launchTiled(const Plan& pl, ConstStateView src, StateView dst, GridDims g, int k0, int k1,
+  void launchTiled(bool forces, const Plan& pl, ConstStateView src, StateView dst, GridDims g, int k0, int k1,
                    const SphParams& p, BadFlags* bad, int call, cudaStream_t s);
 
   DeviceInfo dev_;
   std::string mode_ = "tiled";
-  int nStencil_ = 0, nRuns_ = 0, hx_ = 0, hy_ = 0, hz_ = 0;
+  int cellsPerThread_ = 2;  // asked for
+  int progCpt_ = 1;         // of the program built (1 when the stencil is not in (dk, dj, di) order)
+  int nStencil_ = 0, nEntries_ = 0, nGroups_ = 0, hx_ = 0, hy_ = 0, hz_ = 0;
   DeviceArray<CellOffset> offsets_;  // the stencil as given (direct kernels)
-  DeviceArray<int2> entries_;        // (di, dj) in stencil order (tiled kernels)
-  DeviceArray<int4> runs_;           // contiguous runs of equal dk: (begin, end, dk, 0)
+  DeviceArray<int4> entries_;        // the tiled program: (di, dj, cell flags, 0)
+  DeviceArray<int4> groups_;         // (begin, end, r, 0): entries on layer k + r
   Plan density_, forces_;
 };
 

@@ -6,8 +6,9 @@ add_executable(ngrid_gpu_tests
   test_gpu_comparator.cpp
   test_gpu_errors.cpp)
 target_link_libraries(ngrid_gpu_tests PRIVATE ngrid_core ngrid_cuda GTest::gtest GTest::gtest_main)
-# Discovery runs the binary at test time (no device needed to build).
-gtest_discover_tests(ngrid_gpu_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+# Discovery lists the tests after the build (listing needs no device), so that ctest runs them
+# where CMake's own modules are absent, as on the GPU machine.
+gtest_discover_tests(ngrid_gpu_tests DISCOVERY_TIMEOUT 120
                      PROPERTIES LABELS gpu ENVIRONMENT "OMP_NUM_THREADS=8" TIMEOUT 600)
 
 # Not a test: the GPU stage timings at large sizes (bench/gpu/README.md).

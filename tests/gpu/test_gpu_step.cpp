@@ -57,20 +57,27 @@ TEST_F(GpuTest, GridAfterSortingPassesEqualsCpu) {
     }
 }
 
-// One sub-stage at a time on the same input: density A -> B and forces B -> A.
+// One sub-stage at a time on the same input: density A -> B and forces B -> A, with every gather
+// kernel, and with the stencil in another order (which the tiled kernels keep).
 TEST_F(GpuTest, ReproducibleDensityAndForcesEqualCpu) {
   skipUnlessReproducible("bit-equal density and forces");
-  for (const char* gather : {"tiled", "tiledp", "direct"}) {
-    SCOPED_TRACE(gather);
-    Simulation sim = makeSim("cpu");
-    for (int i = 0; i < 5; ++i) sim.advance();
-    const HostState s = sim.fetch();
+  Simulation sim = makeSim("cpu");
+  for (int i = 0; i < 5; ++i) sim.advance();
+  const HostState s = sim.fetch();
+  std::vector<CellOffset> reversed(sim.stencil().rbegin(), sim.stencil().rend());
+  struct Case {
+    const char* gather;
+    const std::vector<CellOffset>* stencil;
+  };
+  for (const Case& cs : {Case{"tiled", &sim.stencil()}, Case{"tiled1", &sim.stencil()}, Case{"tiled4", &sim.stencil()},
+                         Case{"direct", &sim.stencil()}, Case{"tiled", &reversed}}) {
+    SCOPED_TRACE(std::string(cs.gather) + (cs.stencil == &reversed ? ", reversed stencil" : ""));
     auto cpu = makeNgridBackend(BackendKind::Cpu, 0);
     cuda::NgridTuning t;
-    t.gather = gather;
+    t.gather = cs.gather;
     auto gpu = cuda::makeNgridBackend(0, t);
     for (auto* b : {cpu.get(), gpu.get()}) {
-      b->setParams(sim.params(), sim.stencil());
+      b->setParams(sim.params(), *cs.stencil);
       b->load(s);
       b->density(0, s.dims.nz);
     }
@@ -80,6 +87,15 @@ TEST_F(GpuTest, ReproducibleDensityAndForcesEqualCpu) {
     EXPECT_SAME_STATE(a, b);
     cpu->forces(0, s.dims.nz);
     gpu->forces(0, s.dims.nz);
+    cpu->fetch(a);
+    gpu->fetch(b);
+    EXPECT_SAME_STATE(a, b);
+    // Sub-ranges of layers, as the slabs of several ranks use them.
+    for (auto* bk : {cpu.get(), gpu.get()}) {
+      bk->load(s);
+      bk->density(2, s.dims.nz - 3);
+      bk->forces(3, s.dims.nz - 5);
+    }
     cpu->fetch(a);
     gpu->fetch(b);
     EXPECT_SAME_STATE(a, b);
