@@ -121,6 +121,7 @@ add_library(ngrid_core STATIC
   src/setup.cpp
   src/grid_layout.cpp
   src/recall.cpp
+  src/relayout.cpp
   src/cpu_backend.cpp
   src/backends.cpp
   src/solvers.cpp

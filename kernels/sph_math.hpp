@@ -53,12 +53,32 @@ struct ForceAccumulator {
   }
 };
 
+// The walls' repulsive layer: inside wallRange of a wall a particle is pushed back in proportion
+// to its depth into the layer, and its normal velocity is damped. It carries the fluid's weight
+// smoothly, where reflection alone would support it by a rain of bounces that never settles.
+NGRID_HD void wallAcceleration(const float x[3], const float v[3], float a[3], const SphParams& p) {
+  for (int ax = 0; ax < 3; ++ax) {
+    const float dlo = x[ax] - p.lo[ax];
+    if (dlo < p.wallRange) {
+      a[ax] += p.wallStiffness * (1.0f - dlo / p.wallRange);
+      if (v[ax] < 0.0f) a[ax] -= p.wallDamping * v[ax];
+    }
+    const float dhi = p.hi[ax] - x[ax];
+    if (dhi < p.wallRange) {
+      a[ax] -= p.wallStiffness * (1.0f - dhi / p.wallRange);
+      if (v[ax] > 0.0f) a[ax] -= p.wallDamping * v[ax];
+    }
+  }
+}
+
 // Semi-implicit Euler and the box walls: a particle that crosses a wall is mirrored back inside by
 // d times its overshoot and its normal velocity is reflected with damping d. (Clamping to the wall
 // would stack particles on one exact coordinate, and such ties split neighbours across grid lines.)
 NGRID_HD void integrateParticle(Vec4& pos, Vec4& vel, float ax, float ay, float az, const SphParams& p) {
-  float v[3] = {vel.x + p.dt * (ax + p.gravity[0]), vel.y + p.dt * (ay + p.gravity[1]),
-                vel.z + p.dt * (az + p.gravity[2])};
+  const float x0[3] = {pos.x, pos.y, pos.z}, v0[3] = {vel.x, vel.y, vel.z};
+  float a[3] = {ax + p.gravity[0], ay + p.gravity[1], az + p.gravity[2]};
+  wallAcceleration(x0, v0, a, p);
+  float v[3] = {vel.x + p.dt * a[0], vel.y + p.dt * a[1], vel.z + p.dt * a[2]};
   float x[3] = {pos.x + p.dt * v[0], pos.y + p.dt * v[1], pos.z + p.dt * v[2]};
   for (int a = 0; a < 3; ++a) {
     if (x[a] < p.lo[a]) {

@@ -15,6 +15,9 @@ struct SphParams {
   float gravity[3] = {0, 0, 0}; // m/s^2
   float lo[3] = {0, 0, 0};      // box minimum corner (m)
   float hi[3] = {0, 0, 0};      // box maximum corner (m)
+  float wallRange = 0;          // m: the width of the walls' repulsive layer
+  float wallStiffness = 0;      // m/s^2: the wall's push on a particle at the wall itself
+  float wallDamping = 0;        // 1/s: damping of the normal velocity inside the layer
   float poly6 = 0;              // mass * 315 / (64 pi h^9)
   float spiky = 0;              // 45 / (pi h^6), the magnitude of the spiky gradient coefficient
   float viscLap = 0;            // 45 / (pi h^6), the viscosity Laplacian coefficient

@@ -7,7 +7,7 @@
 namespace ngrid {
 
 struct StencilSpec {
-  int rx = 2, ry = 2, rz = 4;
+  int rx = 4, ry = 4, rz = 4;  // the paper's radius 4; README 'Stencil' has the measured recall
   bool ellipsoid = true;
 };
 

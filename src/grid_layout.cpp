@@ -11,16 +11,18 @@
 
 namespace ngrid {
 
-GridDims gridDimsForExtents(std::size_t n, double lx, double ly, double lz, int minNz) {
+GridDims gridDimsForFootprint(std::size_t n, double lx, double ly, double spacing, int minNz) {
   if (n == 0) throw std::invalid_argument("grid: no particles");
-  const double geo = std::cbrt(std::max(lx, 1e-30) * std::max(ly, 1e-30) * std::max(lz, 1e-30));
-  const double side = std::cbrt(double(n));
-  auto dim = [&](double l) { return std::max(1.0, std::round(side * std::max(l, 1e-30) / geo)); };
-  double nx = dim(lx), ny = dim(ly);
-  // Keep at least minNz layers: shrink NX and NY together if the fluid is a thin sheet.
-  while (nx * ny * minNz > double(n) && (nx > 1 || ny > 1)) {
-    nx = std::max(1.0, std::floor(nx * 0.95));
-    ny = std::max(1.0, std::floor(ny * 0.95));
+  if (!(spacing > 0)) throw std::invalid_argument("grid: spacing must be > 0");
+  double nx = std::max(1.0, std::round(lx / spacing)), ny = std::max(1.0, std::round(ly / spacing));
+  const double cap = double(n) / double(std::max(1, minNz));
+  // A footprint wider than the particles can cover at minNz layers: shrink it, keeping its aspect.
+  if (nx * ny > cap) {
+    const double f = std::sqrt(cap / (nx * ny));
+    nx = std::max(1.0, std::floor(nx * f));
+    ny = std::max(1.0, std::floor(ny * f));
+    while (nx * ny > cap && nx > 1) nx -= 1;
+    while (nx * ny > cap && ny > 1) ny -= 1;
   }
   GridDims d;
   d.nx = int(nx);
@@ -36,7 +38,7 @@ std::vector<Vec4> samplePositions(const HostState& s, std::size_t stride) {
   return out;
 }
 
-void robustExtents(const std::vector<Vec4>& sample, std::size_t nReal, double out[3]) {
+void robustExtents(const std::vector<Vec4>& sample, double spacing, double out[3]) {
   std::vector<Vec4> real;
   for (const Vec4& p : sample)
     if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) real.push_back(p);
@@ -50,78 +52,89 @@ void robustExtents(const std::vector<Vec4>& sample, std::size_t nReal, double ou
     const float vlo = v[lo];
     std::nth_element(v.begin(), v.begin() + hi, v.end());
     const float vhi = v[hi];
-    out[a] = hi > lo ? double(vhi - vlo) * double(m - 1) / double(hi - lo) : 0.0;
+    out[a] = (hi > lo ? double(vhi - vlo) * double(m - 1) / double(hi - lo) : 0.0) + spacing;
   }
-  // Add one mean spacing so a lattice of n particles along an axis spans n spacings, not n - 1.
-  const double n = double(std::max<std::size_t>(1, nReal));
-  double sp = std::cbrt(std::max(out[0] * out[1] * out[2], 1e-30) / n);
-  for (int it = 0; it < 4; ++it) sp = std::cbrt((out[0] + sp) * (out[1] + sp) * (out[2] + sp) / n);
-  for (int a = 0; a < 3; ++a) out[a] += sp;
 }
 
-GridDims chooseGridDims(const HostState& s, int minNz) {
+GridDims chooseGridDims(const std::vector<Vec4>& sample, std::size_t nReal, double spacing, int minNz) {
   double ext[3];
-  robustExtents(samplePositions(s, 1), s.nReal, ext);
-  return gridDimsForExtents(s.nReal, ext[0], ext[1], ext[2], minNz);
+  robustExtents(sample, spacing, ext);
+  return gridDimsForFootprint(nReal, ext[0], ext[1], spacing, minNz);
 }
 
-int placeInGrid(HostState& s, GridDims d) { return placeByKeys(s, d, false); }
+GridDims chooseGridDims(const HostState& s, double spacing, int minNz) {
+  return chooseGridDims(samplePositions(s, 1), s.nReal, spacing, minNz);
+}
 
-int relayGrid(HostState& s, GridDims d) { return placeByKeys(s, d, true); }
+static const int kZYX[3] = {2, 1, 0};
 
-int placeByKeys(HostState& s, GridDims d, bool gridKeys) {
+int placeInGrid(HostState& s, GridDims d) { return placeByKeys(s, d, false, kZYX); }
+
+int relayGrid(HostState& s, GridDims d) { return placeByKeys(s, d, true, kZYX); }
+
+int placeByKeys(HostState& s, GridDims d, bool gridKeys, const int order[3]) {
   const std::uint32_t nReal = s.nReal;
   const std::size_t cells = d.cells();
   if (cells < nReal) throw std::invalid_argument("grid: " + dimsString(d) + " holds fewer cells than particles");
-  // Keep the real particles only, in any order.
-  std::vector<std::size_t> real;
-  real.reserve(nReal);
-  for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < nReal) real.push_back(c);
-  if (real.size() != nReal) throw std::logic_error("grid: particle count does not match nReal");
-
+  // The real particles, in any order, then the fillers: +inf keys and ids nReal, nReal + 1, ...
+  const float inf = std::numeric_limits<float>::infinity();
+  HostState in;
+  in.nReal = nReal;
+  in.resize(cells);
+  std::vector<Vec4> keys(cells, Vec4{inf, inf, inf, 0.0f});
+  std::size_t n = 0;
+  const GridDims o = s.dims;
+  for (std::size_t c = 0; c < s.size(); ++c) {
+    if (s.id[c] >= nReal) continue;
+    if (n >= nReal) throw std::logic_error("grid: particle count does not match nReal");
+    in.posp[n] = s.posp[c];
+    in.veld[n] = s.veld[c];
+    in.id[n] = s.id[c];
+    if (gridKeys) {
+      // Fractional cell coordinates in the old grid: they keep the shape the maintained grid has learned.
+      const std::size_t i = c % o.nx, j = (c / o.nx) % o.ny, k = c / (std::size_t(o.nx) * o.ny);
+      keys[n] = {float((i + 0.5) / o.nx), float((j + 0.5) / o.ny), float((k + 0.5) / o.nz), 0.0f};
+    } else {
+      keys[n] = s.posp[c];
+    }
+    ++n;
+  }
+  if (n != nReal) throw std::logic_error("grid: particle count does not match nReal");
+  for (std::size_t c = n; c < cells; ++c) {
+    in.posp[c] = {inf, inf, inf, 0.0f};
+    in.veld[c] = {0.0f, 0.0f, 0.0f, 0.0f};
+    in.id[c] = nReal + std::uint32_t(c - n);
+  }
+  std::vector<std::size_t> idx(cells);
+  std::iota(idx.begin(), idx.end(), std::size_t(0));
+  auto less = [&](int axis) {
+    return [&, axis](std::size_t a, std::size_t b) {
+      return keyLess(axisKey(keys[a], axis), in.id[a], axisKey(keys[b], axis), in.id[b]);
+    };
+  };
+  // Lexicographic: the first axis of `order` cuts the cells into its slabs, the second cuts each
+  // slab into lines, the third orders each line.
+  const int dim[3] = {d.nx, d.ny, d.nz};
+  const std::size_t slab = cells / std::size_t(dim[order[0]]), line = std::size_t(dim[order[2]]);
+  std::sort(idx.begin(), idx.end(), less(order[0]));
+  for (std::size_t b = 0; b < cells; b += slab) {
+    std::sort(idx.begin() + b, idx.begin() + b + slab, less(order[1]));
+    for (std::size_t r = b; r < b + slab; r += line) std::sort(idx.begin() + r, idx.begin() + r + line, less(order[2]));
+  }
   HostState out;
   out.nReal = nReal;
   out.dims = d;
   out.resize(cells);
-  const float inf = std::numeric_limits<float>::infinity();
-  // World keys, or the particles' fractional positions in the old grid (which keep the shape that
-  // the maintained grid has learned).
-  std::vector<Vec4> keys;
-  if (gridKeys) {
-    const GridDims o = s.dims;
-    keys.resize(s.size());
-    for (std::size_t c = 0; c < s.size(); ++c) {
-      const std::size_t i = c % o.nx, j = (c / o.nx) % o.ny, k = c / (std::size_t(o.nx) * o.ny);
-      keys[c] = {float((i + 0.5) / o.nx), float((j + 0.5) / o.ny), float((k + 0.5) / o.nz), 0.0f};
-    }
-  }
-  const Vec4* key = gridKeys ? keys.data() : s.posp.data();
-  auto less = [&](int axis) {
-    return [&, axis](std::size_t a, std::size_t b) {
-      return keyLess(axisKey(key[a], axis), s.id[a], axisKey(key[b], axis), s.id[b]);
-    };
-  };
-  // z into layers, y into rows, x along each row. Fillers (the tail) sort last on every key.
-  std::sort(real.begin(), real.end(), less(2));
-  const std::size_t layer = std::size_t(d.nx) * d.ny;
-  for (std::size_t b = 0; b < real.size(); b += layer) {
-    auto e = real.begin() + std::min(real.size(), b + layer);
-    std::sort(real.begin() + b, e, less(1));
-    for (std::size_t r = b; r < std::size_t(e - real.begin()); r += d.nx)
-      std::sort(real.begin() + r, real.begin() + std::min<std::size_t>(e - real.begin(), r + d.nx), less(0));
-  }
-  for (std::size_t c = 0; c < cells; ++c) {
-    if (c < real.size()) {
-      out.posp[c] = s.posp[real[c]];
-      out.veld[c] = s.veld[real[c]];
-      out.id[c] = s.id[real[c]];
-    } else {
-      out.posp[c] = {inf, inf, inf, 0.0f};
-      out.veld[c] = {0.0f, 0.0f, 0.0f, 0.0f};
-      out.id[c] = nReal + std::uint32_t(c - real.size());
-    }
-  }
+  std::size_t rank = 0;
+  int q[3];
+  for (q[order[0]] = 0; q[order[0]] < dim[order[0]]; ++q[order[0]])
+    for (q[order[1]] = 0; q[order[1]] < dim[order[1]]; ++q[order[1]])
+      for (q[order[2]] = 0; q[order[2]] < dim[order[2]]; ++q[order[2]], ++rank) {
+        const std::size_t c = d.index(q[0], q[1], q[2]), src = idx[rank];
+        out.posp[c] = in.posp[src];
+        out.veld[c] = in.veld[src];
+        out.id[c] = in.id[src];
+      }
   int rounds = 0;
   const int cap = 10000;
   for (;;) {
@@ -129,7 +142,7 @@ int placeByKeys(HostState& s, GridDims d, bool gridKeys) {
     for (int axis = 0; axis < 3; ++axis) moved += cpu::sortLines(out.view(), d, axis, 0, d.nz);
     ++rounds;
     if (moved == 0) break;
-    if (rounds >= cap) throw std::runtime_error("grid: initial placement did not settle in " + std::to_string(cap) + " rounds");
+    if (rounds >= cap) throw std::runtime_error("grid: placement did not settle in " + std::to_string(cap) + " rounds");
   }
   s = std::move(out);
   return rounds;

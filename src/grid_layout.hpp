@@ -9,19 +9,22 @@
 
 namespace ngrid {
 
-// Dimensions for n particles whose extents are (lx, ly, lz): NX:NY:NZ follows the extents, and
-// NZ = ceil(n / (NX NY)) so that fillers take less than one layer. minNz forces at least that many layers.
-GridDims gridDimsForExtents(std::size_t n, double lx, double ly, double lz, int minNz = 1);
+// Dimensions for n particles of mean spacing `spacing` (m) whose footprint is lx by ly (m): one cell
+// per spacing across the footprint, NX = round(lx / spacing), NY = round(ly / spacing), and
+// NZ = ceil(n / (NX NY)), the mean depth, so that fillers take less than one layer. The vertical
+// extent is not used: a splash does not reshape the grid. minNz forces at least that many layers.
+GridDims gridDimsForFootprint(std::size_t n, double lx, double ly, double spacing, int minNz = 1);
 
-// Extents of a fluid of nReal particles from a sample of their positions: the range between the
-// 0.5th and 99.5th percentiles on each axis, scaled back to the full range (a few splashing particles
-// do not reshape the grid), plus one mean spacing.
-void robustExtents(const std::vector<Vec4>& sample, std::size_t nReal, double out[3]);
+// Extents (m) of a fluid from a sample of its particles' positions: the range between the 0.5th and
+// 99.5th percentiles on each axis, scaled back to the full range, plus one spacing (a lattice of
+// n points spans n spacings, not n - 1).
+void robustExtents(const std::vector<Vec4>& sample, double spacing, double out[3]);
 
 // Every stride-th real particle of the state (stride 1: all of them).
 std::vector<Vec4> samplePositions(const HostState& s, std::size_t stride);
 
-GridDims chooseGridDims(const HostState& s, int minNz = 1);
+GridDims chooseGridDims(const std::vector<Vec4>& sample, std::size_t nReal, double spacing, int minNz = 1);
+GridDims chooseGridDims(const HostState& s, double spacing, int minNz = 1);
 
 // Puts the real particles of `s` (any order, any dims) into a grid of dimensions `d`, adding fillers
 // with +inf keys and ids nReal, nReal+1, ... Returns the number of sorting rounds until stable.
@@ -31,7 +34,7 @@ int placeInGrid(HostState& s, GridDims d);
 // fractional cell coordinates in the old grid (so the arrangement the passes have maintained carries
 // over), then by the three passes until nothing moves.
 int relayGrid(HostState& s, GridDims d);
-int placeByKeys(HostState& s, GridDims d, bool gridKeys);
+int placeByKeys(HostState& s, GridDims d, bool gridKeys, const int order[3]);
 
 // Whether the grid should be re-laid: some dimension of chooseGridDims differs from the current one
 // by more than `tolerance` relatively.

@@ -69,8 +69,7 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
     double recall = -1;
     if (sim.isNgrid()) {
       recall = measureRecall(s, sim.stencil(), sim.params().h, scene.recallSamples).recall;
-      if (recall < scene.recallThreshold) {
-        sim.relayout("recall", recall);
+      if (recall < scene.recallThreshold && sim.relayout("recall", recall)) {
         s = sim.fetch();
         recall = sim.relayouts().back().recallAfter;
       }

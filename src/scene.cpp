@@ -17,7 +17,7 @@ namespace {
 
 std::string show(const toml::node& n) {
   std::ostringstream os;
-  if (auto t = n.as_table()) os << "a table";
+  if (n.is_table()) os << "a table";
   else if (auto a = n.as_array()) os << *a;
   else if (auto s = n.as_string()) os << '"' << s->get() << '"';
   else n.visit([&](auto&& v) { os << v; });
@@ -279,12 +279,15 @@ DerivedPhysics derivePhysics(const Scene& s) {
   for (const auto& b : s.fluid) top = std::max(top, b.max[2]);
   d.fluidHeight = top - s.boxMin[2];
   const double g = std::sqrt(s.gravity[0] * s.gravity[0] + s.gravity[1] * s.gravity[1] + s.gravity[2] * s.gravity[2]);
-  d.c0 = s.soundSpeed > 0 ? s.soundSpeed : 10.0 * std::sqrt(2.0 * g * d.fluidHeight);
+  // The sound speed: given, or that of a given stiffness (k = c0^2), or 10 sqrt(2 g H).
+  d.c0 = s.soundSpeed > 0   ? s.soundSpeed
+         : s.stiffness > 0 ? std::sqrt(s.stiffness)
+                           : 10.0 * std::sqrt(2.0 * g * d.fluidHeight);
   if (!(d.c0 > 0))
     throw std::runtime_error("scene: the sound speed derives from gravity and fluid height and is 0; "
                              "set physics.sound_speed");
   d.stiffness = s.stiffness > 0 ? s.stiffness : d.c0 * d.c0;
-  d.viscosity = s.viscosity > 0 ? s.viscosity : 0.01 * s.restDensity * d.h * d.c0;
+  d.viscosity = s.viscosity > 0 ? s.viscosity : 5e-4 * s.restDensity * d.h * d.c0;
   if (s.mass > 0) {
     d.mass = s.mass;
   } else {

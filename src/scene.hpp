@@ -27,19 +27,19 @@ struct Scene {
   double restDensity = 1000; // kg/m^3
   double stiffness = 0;      // m^2/s^2; default c0^2
   double soundSpeed = 0;     // m/s; default 10 sqrt(2 g H)
-  double viscosity = 0;      // Pa s; default 0.02 rho0 h c0... see README
+  double viscosity = 0;      // Pa s; default 5e-4 rho0 h c0 (README)
   double mass = 0;           // kg; default rho0 / (lattice poly6 sum)
   Vec3d gravity{0, 0, -9.81};
   double wallDamping = 0.9;
   double dt = 0;             // s; default 0.2 h / c0
-  bool clampNegativePressure = false;
+  bool clampNegativePressure = true;  // p = max(0, k (rho - rho0)): no tensile clumping
 
   StencilSpec stencil;
 
   // grid maintenance
   int relayoutCheckEvery = 10;       // steps between shape checks
   double relayoutTolerance = 0.25;   // relative change of a grid dimension that triggers a re-layout
-  double recallThreshold = 0.98;     // sampled recall under this triggers a re-layout
+  double recallThreshold = 0.99;     // sampled recall under this triggers a re-layout
   int recallSamples = 2048;          // particles sampled for recall
 
   // run

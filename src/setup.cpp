@@ -76,6 +76,11 @@ SphParams makeSphParams(const Scene& s, const DerivedPhysics& d, std::uint32_t n
     p.lo[a] = float(s.boxMin[a]);
     p.hi[a] = float(s.boxMax[a]);
   }
+  // The wall layer is half a spacing wide; at full depth it pushes with c0^2 / h, a hundred times the
+  // hydrostatic load of a deep column, and damps at about the layer's own frequency.
+  p.wallRange = float(0.5 * s.spacing);
+  p.wallStiffness = float(d.c0 * d.c0 / d.h);
+  p.wallDamping = float(2.0 * std::sqrt(double(p.wallStiffness) / double(p.wallRange)));
   p.nReal = nReal;
   p.clampNegativePressure = s.clampNegativePressure ? 1 : 0;
   finishSphParams(p);

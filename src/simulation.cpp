@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "relayout.hpp"
+
 namespace ngrid {
 
 Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
@@ -22,7 +24,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
   params_ = makeSphParams(scene_, phys_, s.nReal);
   stencil_ = buildStencil(scene_.stencil);
   if (isNgrid()) {
-    dims_ = chooseGridDims(s);
+    dims_ = chooseGridDims(s, scene_.spacing);
     placementRounds_ = placeInGrid(s, dims_);
     solver_ = makeNgridSolver(makeNgridBackend(kind, opt.device), params_, stencil_);
   } else {
@@ -65,9 +67,7 @@ void Simulation::checkShape() {
   const std::size_t cells = dims_.cells();
   const std::size_t stride = std::max<std::size_t>(1, cells / 8192);
   const std::vector<Vec4> sample = solver_->samplePositions(stride);
-  double ext[3];
-  robustExtents(sample, params_.nReal, ext);
-  const GridDims ideal = gridDimsForExtents(params_.nReal, ext[0], ext[1], ext[2]);
+  const GridDims ideal = chooseGridDims(sample, params_.nReal, scene_.spacing);
   if (gridShapeDrifted(dims_, ideal, scene_.relayoutTolerance)) relayout("shape", -1.0);
 }
 
@@ -84,17 +84,23 @@ HostState Simulation::fetch() {
   return s;
 }
 
-void Simulation::relayout(const std::string& reason, double recallBefore) {
-  if (!isNgrid()) return;
+bool Simulation::relayout(const std::string& reason, double recallBefore) {
+  if (!isNgrid() || step_ < nextRelayoutTry_) return false;
   HostState s;
   solver_->fetch(s);
   if (recallBefore < 0) recallBefore = measureRecall(s, stencil_, params_.h, scene_.recallSamples).recall;
-  const GridDims from = dims_;
-  dims_ = chooseGridDims(s);
-  relayGrid(s, dims_);
-  const double after = measureRecall(s, stencil_, params_.h, scene_.recallSamples).recall;
-  solver_->load(s);
-  relayouts_.push_back({step_, from, dims_, recallBefore, after, reason});
+  const GridDims to = chooseGridDims(s, scene_.spacing);
+  RelayoutChoice best = bestRelayout(s, to, stencil_, params_.h, scene_.recallSamples);
+  const bool accepted = best.recall > recallBefore;
+  relayouts_.push_back({step_, dims_, to, recallBefore, best.recall, reason, best.method, accepted});
+  if (!accepted) {
+    // The grid as it is beats every re-layout: leave it, and wait before trying again.
+    nextRelayoutTry_ = step_ + 5L * std::max(1, scene_.relayoutCheckEvery);
+    return false;
+  }
+  dims_ = to;
+  solver_->load(best.state);
+  return true;
 }
 
 }  // namespace ngrid

@@ -17,8 +17,10 @@ namespace ngrid {
 struct RelayoutRecord {
   long step;
   GridDims from, to;
-  double recallBefore, recallAfter;
-  std::string reason;
+  double recallBefore, recallAfter;  // sampled recall of the grid before, and of the best candidate
+  std::string reason;                // "shape" or "recall"
+  std::string method;                // the winning placement
+  bool accepted;                     // false: no candidate beat the grid as it was, which stayed
 };
 
 struct SimulationOptions {
@@ -51,8 +53,9 @@ class Simulation {
   int placementRounds() const { return placementRounds_; }
   std::size_t bytesPerParticle() const;  // device bytes of the state and search structures, per real particle
 
-  // Re-lays the grid now (ngrid only) and records why.
-  void relayout(const std::string& reason, double recallBefore);
+  // Tries to re-lay the grid now (ngrid only) and records the attempt; returns whether the new
+  // layout was taken. recallBefore < 0: measure it.
+  bool relayout(const std::string& reason, double recallBefore);
 
  private:
   void checkFinite();
@@ -66,6 +69,7 @@ class Simulation {
   std::unique_ptr<Solver> solver_;
   GridDims dims_;
   long step_ = 0;
+  long nextRelayoutTry_ = 0;
   int placementRounds_ = 0;
   std::vector<RelayoutRecord> relayouts_;
 };

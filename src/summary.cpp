@@ -45,7 +45,9 @@ nlohmann::json simulationJson(Simulation& sim) {
                          {"from", {r.from.nx, r.from.ny, r.from.nz}},
                          {"to", {r.to.nx, r.to.ny, r.to.nz}},
                          {"recall_before", r.recallBefore},
-                         {"recall_after", r.recallAfter}});
+                         {"recall_after", r.recallAfter},
+                         {"method", r.method},
+                         {"accepted", r.accepted}});
   const GridDims g = sim.dims();
   nlohmann::json j = {
       {"scene_name", sc.name},

@@ -1,1 +1,166 @@
+// Bad input gets an error that names the key, the value and the reason.
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "io/atomic_file.hpp"
+#include "src/scene.hpp"
+#include "src/simulation.hpp"
+
+using namespace ngrid;
+
+namespace {
+
+const char* kBase = R"(
+[box]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 1.0, 1.0]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [0.2, 0.2, 0.2]
+[physics]
+spacing = 0.02
+)";
+
+// Expects parseScene(text + overrides) to throw a message containing every fragment.
+void expectError(const std::string& text, const std::vector<std::string>& sets, std::vector<std::string> fragments) {
+  try {
+    parseScene(text, "test.toml", sets);
+    ADD_FAILURE() << "no error for " << (sets.empty() ? text : sets[0]);
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    for (const auto& f : fragments) EXPECT_NE(m.find(f), std::string::npos) << "message: " << m << "\nmissing: " << f;
+  }
+}
+
+}  // namespace
+
+TEST(SceneErrors, ValidBaseSceneParses) {
+  const Scene s = parseScene(kBase, "test.toml", {});
+  EXPECT_EQ(s.fluid.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.h, 0.04);
+}
+
+TEST(SceneErrors, MalformedTomlNamesTheLine) { expectError("[box\nmin = 1", {}, {"test.toml", "line 1"}); }
+
+TEST(SceneErrors, UnknownKeyIsNamed) {
+  expectError(std::string(kBase) + "viscosty = 3\n", {}, {"unknown key", "physics.viscosty"});
+  expectError(kBase, {"run.stepz=3"}, {"unknown key", "run.stepz"});
+  expectError(std::string(kBase) + "[extra]\na = 1\n", {}, {"unknown key", "extra"});
+}
+
+TEST(SceneErrors, WrongTypeIsNamed) {
+  expectError(kBase, {"physics.spacing=\"small\""}, {"physics.spacing", "must be a number", "small"});
+  expectError(kBase, {"run.steps=2.5"}, {"run.steps", "integer"});
+  expectError(kBase, {"box.min=[0, 0]"}, {"box.min", "3 numbers"});
+  expectError(kBase, {"run.neighbors=octree"}, {"run.neighbors", "ngrid", "octree"});
+}
+
+TEST(SceneErrors, ImpossibleValuesAreRejected) {
+  expectError(kBase, {"physics.h=0"}, {"physics.h", "> 0", "0"});
+  expectError(kBase, {"physics.h=-1"}, {"physics.h", "-1"});
+  expectError(kBase, {"physics.spacing=-0.1"}, {"physics.spacing", "> 0", "-0.1"});
+  expectError(kBase, {"physics.wall_damping=1.5"}, {"physics.wall_damping", "1.5"});
+  expectError(std::string(kBase) + "[[fluid]]\nmin = [0.5, 0.5, 0.5]\nmax = [0.6, 0.6, 1.2]\n", {},
+              {"fluid[1]", "outside the box", "axis 2"});
+  expectError(kBase, {"stencil.rx=0"}, {"stencil.rx", "0"});
+}
+
+TEST(SceneErrors, TimeStepAboveTheBoundIsRejectedWithTheBound) {
+  // h = 0.04, H = 0.2, c0 = 10 sqrt(2 g H) = 19.81 m/s: the bound is 0.25 h / c0 = 5.05e-4 s.
+  expectError(kBase, {"physics.dt=0.001"}, {"physics.dt", "0.001", "0.25 h / c0", "0.000504"});
+}
+
+TEST(SceneErrors, MissingFileIsNamed) {
+  EXPECT_THROW(
+      {
+        try {
+          loadSceneFile("/nonexistent/scene.toml", {});
+        } catch (const std::exception& e) {
+          EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.toml"), std::string::npos);
+          throw;
+        }
+      },
+      std::runtime_error);
+}
+
+TEST(SceneErrors, TooManyParticlesSaysHowManyFit) {
+  const Scene s = parseScene(kBase, "test.toml", {"physics.spacing=0.0001", "physics.dt=1e-7"});
+  try {
+    Simulation sim(s, SimulationOptions{});
+    ADD_FAILURE() << "8e9 particles were accepted";
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    EXPECT_TRUE(m.find("would fit") != std::string::npos || m.find("id range") != std::string::npos) << m;
+  }
+}
+
+TEST(SceneErrors, UnwritableOutputFolderIsNamed) {
+  const std::string file = std::filesystem::temp_directory_path() / "ngrid_not_a_folder";
+  std::ofstream(file) << "x";
+  try {
+    io::ensureWritableDir(file + "/sub");
+    ADD_FAILURE() << "a folder under a file was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
+}
+
+TEST(SceneErrors, NonFiniteStateNamesTheStepAndParticle) {
+  // A NaN that appears in the state (here planted in one particle's velocity) stops the run at the
+  // next check with the step and the particle's id.
+  Scene s = parseScene(kBase, "test.toml", {"run.check_every=5"});
+  Simulation sim(s, SimulationOptions{});
+  for (int i = 0; i < 5; ++i) sim.advance();
+  HostState st = sim.fetch();
+  std::size_t victim = 0;
+  while (st.id[victim] != 42) ++victim;
+  st.veld[victim].x = std::nanf("");
+  sim.solver().load(st);
+  try {
+    for (int i = 0; i < 5; ++i) sim.advance();
+    ADD_FAILURE() << "the NaN went unnoticed";
+  } catch (const NonFiniteState& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("not finite at step 10"), std::string::npos) << m;
+    EXPECT_NE(m.find("particle id "), std::string::npos) << m;
+  }
+}
+
+TEST(SceneErrors, NonFiniteInputIsRejected) {
+  expectError(kBase, {"physics.gravity=[0.0, 0.0, nan]"}, {"physics.gravity", "finite"});
+  expectError(kBase, {"physics.viscosity=inf"}, {"physics.viscosity", "finite"});
+}
+
+TEST(SceneErrors, StiffnessSetsTheSoundSpeedOfTheTimeStepBound) {
+  // k = 1e6 m^2/s^2 means c0 = 1000 m/s, and the default dt follows it; a dt above the bound is refused.
+  const Scene s = parseScene(kBase, "test.toml", {"physics.stiffness=1e6"});
+  const DerivedPhysics d = derivePhysics(s);
+  EXPECT_DOUBLE_EQ(d.c0, 1000.0);
+  EXPECT_LE(d.dt, 0.25 * d.h / d.c0);
+  expectError(kBase, {"physics.stiffness=1e6", "physics.dt=1e-4"}, {"physics.dt", "0.25 h / c0"});
+}
+
+TEST(SceneErrors, AtomicFileLeavesNothingOnFailure) {
+  const std::string dir = std::filesystem::temp_directory_path() / "ngrid_atomic_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/out.txt";
+  std::filesystem::remove(path);
+  {
+    io::AtomicFile f(path);
+    f.write(std::string("partial"));
+    EXPECT_TRUE(std::filesystem::exists(f.tempPath()));
+    // destroyed without commit: as a crash or a full disk would leave it
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+  {
+    io::AtomicFile f(path);
+    f.write(std::string("complete"));
+    f.commit();
+  }
+  EXPECT_TRUE(std::filesystem::exists(path));
+  std::filesystem::remove_all(dir);
+}

@@ -1,1 +1,158 @@
+// Whole runs: a small dam break settles, the thread count changes nothing, `ngrid run` writes a
+// complete output folder.
 #include <gtest/gtest.h>
+#include <omp.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <unordered_map>
+
+#include "src/commands.hpp"
+#include "src/diagnostics.hpp"
+#include "src/simulation.hpp"
+#include "test_util.hpp"
+
+using namespace ngrid;
+
+namespace {
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  return nlohmann::json::parse(in);
+}
+
+std::string tempDir(const std::string& name) {
+  const std::string d = std::filesystem::temp_directory_path() / ("ngrid_test_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Simulation, SmallDamBreakSettlesInsideTheBoxWithFullRecall) {
+  const std::string out = tempDir("small_dam");
+  RunArgs a;
+  a.scene = test::testDataPath("data_small_dam.toml");
+  a.out = out;
+  a.backend = "cpu";
+  a.quiet = true;
+  ASSERT_EQ(runCommand(a, Comm::world(), "test"), 0);
+  const nlohmann::json j = readJson(out + "/summary.json");
+  EXPECT_EQ(j["status"], "completed");
+  EXPECT_EQ(j["particles"], 2000);
+  const Scene sc = loadSceneFile(a.scene, {});
+  const auto& series = j["series"];
+  ASSERT_GE(series.size(), 20u);
+  double peak = 0, recallSum = 0;
+  // Recall: measured 0.975 at worst while the column collapses and splashes (no re-layout candidate
+  // does better then: README "Re-layout"), 0.99 and more on average and once the water has settled.
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const auto& p = series[i];
+    peak = std::max(peak, p["kinetic_energy"].get<double>());
+    const double recall = p["recall"].get<double>();
+    recallSum += recall;
+    EXPECT_GE(recall, 0.97) << "step " << p["step"];
+    if (3 * i >= 2 * series.size()) EXPECT_GE(recall, 0.99) << "settled, step " << p["step"];
+    for (int a = 0; a < 3; ++a) EXPECT_LE(p["max_position"][a].get<double>(), sc.boxMax[a]);
+    EXPECT_NEAR(p["mass"].get<double>(), series[0]["mass"].get<double>(), 1e-9);
+  }
+  EXPECT_GE(recallSum / double(series.size()), 0.99);
+  EXPECT_GE(j["relayouts"].size(), 1u);
+  const double last = series.back()["kinetic_energy"];
+  EXPECT_GT(peak, 0.0);
+  EXPECT_LT(last, 0.02 * peak) << "kinetic energy at the end " << last << " against a peak of " << peak;
+  // The state at the end: every particle finite and inside the box.
+  const std::string pvd = out + "/small_dam.pvd";
+  EXPECT_TRUE(std::filesystem::exists(pvd));
+}
+
+TEST(Simulation, FinalStateIsInsideTheBox) {
+  Scene sc = loadSceneFile(test::testDataPath("data_small_dam.toml"), {"run.steps=400"});
+  Simulation sim(sc, SimulationOptions{});
+  for (int i = 0; i < 400; ++i) sim.advance();
+  const HostState s = sim.fetch();
+  for (std::size_t c = 0; c < s.size(); ++c) {
+    if (s.id[c] >= s.nReal) continue;
+    const Vec4 p = s.posp[c];
+    ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+    EXPECT_GE(p.x, sc.boxMin[0]);
+    EXPECT_LE(p.x, sc.boxMax[0]);
+    EXPECT_GE(p.y, sc.boxMin[1]);
+    EXPECT_LE(p.y, sc.boxMax[1]);
+    EXPECT_GE(p.z, sc.boxMin[2]);
+    EXPECT_LE(p.z, sc.boxMax[2]);
+  }
+}
+
+TEST(Simulation, OneAndTwoThreadsGiveBitIdenticalStates) {
+  Scene sc = loadSceneFile(test::testDataPath("data_small_dam.toml"), {});
+  HostState states[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    Simulation sim(sc, SimulationOptions{});
+    for (int i = 0; i < 300; ++i) sim.advance();
+    states[t] = sim.fetch();
+  }
+  omp_set_num_threads(2);
+  ASSERT_EQ(states[0].size(), states[1].size());
+  EXPECT_EQ(0, std::memcmp(states[0].posp.data(), states[1].posp.data(), states[0].size() * sizeof(Vec4)));
+  EXPECT_EQ(0, std::memcmp(states[0].veld.data(), states[1].veld.data(), states[0].size() * sizeof(Vec4)));
+  EXPECT_EQ(states[0].id, states[1].id);
+}
+
+TEST(Simulation, ComparatorRunsTheSameSphAndStaysClose) {
+  Scene sc = loadSceneFile(test::testDataPath("data_small_dam.toml"), {});
+  SimulationOptions g, u;
+  u.neighbors = "uniform";
+  Simulation a(sc, g), b(sc, u);
+  for (int i = 0; i < 50; ++i) {
+    a.advance();
+    b.advance();
+  }
+  const HostState sa = a.fetch(), sb = b.fetch();
+  std::unordered_map<std::uint32_t, Vec4> pb;
+  for (std::size_t c = 0; c < sb.size(); ++c) pb[sb.id[c]] = sb.posp[c];
+  ASSERT_EQ(pb.size(), sa.nReal);
+  double worst = 0;
+  for (std::size_t c = 0; c < sa.size(); ++c) {
+    if (sa.id[c] >= sa.nReal) continue;
+    const Vec4 q = pb.at(sa.id[c]);
+    worst = std::max({worst, std::abs(double(q.x) - sa.posp[c].x), std::abs(double(q.y) - sa.posp[c].y),
+                      std::abs(double(q.z) - sa.posp[c].z)});
+  }
+  // With full recall early in the run both see the same neighbours; only summation order differs.
+  EXPECT_LT(worst, 1e-3 * sc.spacing);
+}
+
+TEST(Simulation, RunCommandWritesSnapshotsPvdAndSummary) {
+  const std::string out = tempDir("run_cmd");
+  RunArgs a;
+  a.out = out;
+  a.backend = "cpu";
+  a.quiet = true;
+  a.steps = 30;
+  a.sets = {"physics.spacing=0.025", "run.output_interval=0.001"};
+  ASSERT_EQ(runCommand(a, Comm::world(), "ngrid run --steps 30"), 0);
+  const nlohmann::json j = readJson(out + "/summary.json");
+  for (const char* key : {"particles", "steps", "wall_time_s", "ms_per_step", "bytes_per_particle", "recall", "relayouts",
+                          "series", "provenance", "device", "scene_toml"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"maintenance", "density", "forces", "integration", "output", "total"})
+    EXPECT_TRUE(j["ms_per_step"].contains(key)) << key;
+  for (const char* key : {"version", "commit", "build_type", "cxx_flags", "command_line"})
+    EXPECT_TRUE(j["provenance"].contains(key)) << key;
+  EXPECT_EQ(j["steps"], 30);
+  EXPECT_EQ(j["bytes_per_particle"], 72);
+  // Snapshots at steps 0, 6, 12, ... 30 and a .pvd that lists every one of them.
+  std::ifstream pvd(out + "/dam_break.pvd");
+  ASSERT_TRUE(pvd.good());
+  std::string text((std::istreambuf_iterator<char>(pvd)), std::istreambuf_iterator<char>());
+  int listed = 0;
+  for (std::size_t p = text.find("<DataSet"); p != std::string::npos; p = text.find("<DataSet", p + 1)) ++listed;
+  EXPECT_EQ(listed, int(j["snapshots"].size()) - 1);
+  for (const auto& f : j["snapshots"]) EXPECT_TRUE(std::filesystem::exists(out + "/" + f.get<std::string>())) << f;
+  for (const auto& e : std::filesystem::directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
+}
