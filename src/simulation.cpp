@@ -78,6 +78,19 @@ RecallStats Simulation::recall() {
   return measureRecall(s, stencil_, params_.h, scene_.recallSamples);
 }
 
+void Simulation::restore(long step, long nextRelayoutTry, const HostState& state) {
+  if (state.nReal != params_.nReal)
+    throw std::runtime_error("restart: the checkpoint holds " + std::to_string(state.nReal) + " particles, the scene " +
+                             std::to_string(params_.nReal));
+  if (isNgrid() && state.size() != state.dims.cells())
+    throw std::runtime_error("restart: the checkpoint's grid " + dimsString(state.dims) + " does not match its " +
+                             std::to_string(state.size()) + " cells");
+  step_ = step;
+  nextRelayoutTry_ = nextRelayoutTry;
+  if (isNgrid()) dims_ = state.dims;
+  solver_->load(state);
+}
+
 HostState Simulation::fetch() {
   HostState s;
   solver_->fetch(s);

@@ -53,6 +53,11 @@ class Simulation {
   int placementRounds() const { return placementRounds_; }
   std::size_t bytesPerParticle() const;  // device bytes of the state and search structures, per real particle
 
+  // Continues from a saved state (a checkpoint): the grid-ordered state, the step it was taken at
+  // and the step before which no re-layout is tried. Bit for bit the run that was interrupted.
+  void restore(long step, long nextRelayoutTry, const HostState& state);
+  long nextRelayoutTry() const { return nextRelayoutTry_; }
+
   // Tries to re-lay the grid now (ngrid only) and records the attempt; returns whether the new
   // layout was taken. recallBefore < 0: measure it.
   bool relayout(const std::string& reason, double recallBefore);
