@@ -150,6 +150,7 @@ endif()
 
 add_executable(ngrid src/main.cpp)
 target_link_libraries(ngrid PRIVATE ngrid_core)
+add_subdirectory(bench)
 
 if(NGRID_TESTS)
   enable_testing()

@@ -1,0 +1,97 @@
+// Recall against cost for candidate stencils: runs a scene (default: the embedded dam break) with
+// the default stencil and, at every output, measures the sampled recall the other stencils would
+// have on the same grid; then the same on synthetic clouds. The README's stencil table comes from here.
+//   ngrid_stencil_study [--set key=value ...]       (about 2 minutes on 2 cores)
+#include <mpi.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "src/grid_layout.hpp"
+#include "src/recall.hpp"
+#include "src/simulation.hpp"
+
+using namespace ngrid;
+
+namespace {
+
+HostState cloud(int kind, int perSide, float sp, unsigned seed) {
+  std::mt19937 rng(seed);
+  const float side = perSide * sp;
+  std::uniform_real_distribution<float> u(0.0f, side), jit(-0.2f * sp, 0.2f * sp);
+  std::normal_distribution<float> g(0.0f, 2.0f * sp);
+  std::vector<Vec4> centres;
+  for (int c = 0; c < 8; ++c) centres.push_back({u(rng), u(rng), u(rng), 0});
+  HostState s;
+  const int n = perSide * perSide * perSide;
+  for (int q = 0; q < n; ++q) {
+    Vec4 p;
+    if (kind == 0) {
+      const int i = q % perSide, j = (q / perSide) % perSide, k = q / (perSide * perSide);
+      p = {(i + 0.5f) * sp + jit(rng), (j + 0.5f) * sp + jit(rng), (k + 0.5f) * sp + jit(rng), 0};
+    } else if (kind == 1) {
+      p = {u(rng), u(rng), u(rng), 0};
+    } else {
+      const Vec4& c = centres[q % 8];
+      p = {c.x + g(rng), c.y + g(rng), c.z + g(rng), 0};
+    }
+    s.posp.push_back(p);
+    s.veld.push_back({0, 0, 0, 1000});
+    s.id.push_back(std::uint32_t(q));
+  }
+  s.nReal = std::uint32_t(n);
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  std::vector<std::string> sets;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "--set")) sets.push_back(argv[++i]);
+  const std::vector<StencilSpec> specs = {{2, 2, 2, true}, {2, 2, 4, true}, {3, 3, 4, true}, {3, 3, 4, false},
+                                          {4, 4, 4, true}, {5, 5, 4, true}};
+  Scene sc = defaultScene(sets);
+  Simulation sim(sc, SimulationOptions{});
+  const long every = std::max(1L, long(std::llround(sc.outputInterval / sim.physics().dt)));
+  const long total = long(std::ceil(sc.endTime / sim.physics().dt));
+  std::vector<double> worst(specs.size(), 1.0), last(specs.size(), 1.0), sum(specs.size(), 0.0);
+  int outputs = 0;
+  for (;;) {
+    if (sim.step() % every == 0 || sim.step() == total) {
+      const HostState s = sim.fetch();
+      for (std::size_t i = 0; i < specs.size(); ++i) {
+        const double r = measureRecall(s, buildStencil(specs[i]), sim.params().h, sc.recallSamples).recall;
+        worst[i] = std::min(worst[i], r);
+        last[i] = r;
+        sum[i] += r;
+      }
+      ++outputs;
+    }
+    if (sim.step() >= total) break;
+    sim.advance();
+  }
+  std::printf("scene %s, %u particles, %ld steps, %d outputs, %zu re-layouts taken or tried\n\n", sc.name.c_str(),
+              sim.particles(), sim.step(), outputs, sim.relayouts().size());
+  std::printf("| stencil (rx, ry, rz) | cells | scene, worst output | scene, mean | scene, end | jittered lattice | uniform random | Gaussian clusters |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const auto st = buildStencil(specs[i]);
+    double c[3];
+    for (int k = 0; k < 3; ++k) {
+      HostState s = cloud(k, 16, 0.01f, 8);
+      placeInGrid(s, chooseGridDims(s, 0.01));
+      c[k] = measureRecall(s, st, 0.02f, 0).recall;
+    }
+    std::printf("| %d, %d, %d %s | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", specs[i].rx, specs[i].ry,
+                specs[i].rz, specs[i].ellipsoid ? "ellipsoid" : "box", st.size(), worst[i], sum[i] / outputs, last[i],
+                c[0], c[1], c[2]);
+  }
+  MPI_Finalize();
+  return 0;
+}
