@@ -16,7 +16,9 @@ if [[ $what == tests || $what == all ]]; then
   for b in build-h100 build-h100-repro; do
     (cd $b/tests/gpu && timeout 400 ctest -L gpu --output-on-failure --timeout 300) >"$O/ctest_${b#build-}.log" 2>&1
     echo "ctest -L gpu in $b: rc=$?" >>"$S"
-    grep -E "tests passed|tests failed|\*\*\*Failed|Failed  |SKIPPED \(fast|\[fast vs cpu|\[long run|\[comparator" "$O/ctest_${b#build-}.log" | head -30 >>"$S"
+    grep -E "tests passed|tests failed|\*\*\*Failed|Failed  |Skipped|SKIPPED \(fast" "$O/ctest_${b#build-}.log" | head -30 >>"$S"
+    # the measured tolerances the tests print
+    $b/tests/gpu/ngrid_gpu_tests --gtest_filter='*FastBuild*:*LongRun*:*Comparator*' 2>&1 | grep "^\[" | grep -v "^\[ \|^\[-\|^\[=" >>"$S"
   done
 fi
 if [[ $what == bench || $what == all ]]; then

@@ -61,22 +61,32 @@ __host__ __device__ constexpr int ringLayers(int hz, int cpt) { return 2 * hz + 
 
 std::size_t tiledSmem(int cpt, int TI, int TJ, const Program& pg) {
   const std::size_t plane = std::size_t(TI + 2 * pg.hx) * std::size_t(TJ + 2 * pg.hy);
-  return std::size_t(ringLayers(pg.hz, cpt)) * plane * sizeof(Vec4) + std::size_t(pg.nEntries + pg.nGroups) * sizeof(int4);
+  return std::size_t(ringLayers(pg.hz, cpt)) * plane * sizeof(Vec4) +
+         std::size_t(pg.nEntries) * (sizeof(int4) + sizeof(float4)) + std::size_t(pg.nGroups) * sizeof(int4);
 }
 
 template <bool kForces, int CPT, int TI, int TJ>
 __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateView dst, GridDims g, int k0, int k1,
                                                       int kChunk, Program pg, SphParams p, float h2Loose,
                                                       BadFlags* bad, int call) {
+  static_assert(CPT >= 1 && CPT <= 4, "cells per thread");
   extern __shared__ __align__(16) unsigned char smem[];
   const int TW = TI + 2 * pg.hx, TH = TJ + 2 * pg.hy, plane = TW * TH, R = ringLayers(pg.hz, CPT);
   Vec4* sPos = reinterpret_cast<Vec4*>(smem);
   int4* sGrp = reinterpret_cast<int4*>(sPos + std::size_t(R) * plane);
-  int4* sEnt = sGrp + pg.nGroups;  // (offset in a staged layer, flags, di, dj)
+  // Per entry: offset in a staged layer, (dj, di) packed for the global index of forces, and per
+  // cell a poison added to the neighbour's x: 0 where the entry belongs to the cell's stencil,
+  // +inf where not (the pair is then beyond h: it adds nothing, exactly as a skipped entry).
+  int4* sEnt = sGrp + pg.nGroups;
+  float4* sPoison = reinterpret_cast<float4*>(sEnt + pg.nEntries);
   for (int s = threadIdx.x; s < pg.nGroups; s += blockDim.x) sGrp[s] = pg.groups[s];
   for (int s = threadIdx.x; s < pg.nEntries; s += blockDim.x) {
     const int4 e = pg.entries[s];
-    sEnt[s] = make_int4(e.y * TW + e.x, e.z, e.x, e.y);
+    sEnt[s] = make_int4(e.y * TW + e.x, e.y * g.nx + e.x, e.z, 0);
+    float ps[4];
+#pragma unroll
+    for (int c = 0; c < 4; ++c) ps[c] = ((e.z >> c) & 1) ? 0.0f : __int_as_float(0x7f800000);
+    sPoison[s] = make_float4(ps[0], ps[1], ps[2], ps[3]);
   }
 
   const int i0 = blockIdx.x * TI, j0 = blockIdx.y * TJ;
@@ -84,18 +94,19 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
   const int tx = threadIdx.x % TI, ty = threadIdx.x / TI;
   const int i = i0 + tx, j = j0 + ty;
   const bool active = i < g.nx && j < g.ny;
-  // Every stencil neighbour of the tile lies inside the grid in i and j: no per-entry checks.
-  const bool interior = i0 - pg.hx >= 0 && j0 - pg.hy >= 0 && i0 + TI + pg.hx <= g.nx && j0 + TJ + pg.hy <= g.ny;
   const int kBase = kb - pg.hz;  // slot of layer kk: (kk - kBase) % R
   const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
 
+  // Halo cells outside the grid hold +inf positions: beyond h of every particle, so they add
+  // nothing, exactly like the entries the CPU skips. (Layers outside the grid are skipped whole.)
   auto loadLayer = [&](int kk) {
     if (kk < 0 || kk >= g.nz) return;
     const int base = ((kk - kBase) % R) * plane;
+    const float inf = __int_as_float(0x7f800000);
     for (int e = threadIdx.x; e < plane; e += TI * TJ) {
       const int gi = i0 - pg.hx + e % TW, gj = j0 - pg.hy + e / TW;
-      if (gi < 0 || gj < 0 || gi >= g.nx || gj >= g.ny) continue;
-      sPos[base + e] = src.posp[g.index(gi, gj, kk)];
+      sPos[base + e] = (gi < 0 || gj < 0 || gi >= g.nx || gj >= g.ny) ? Vec4{inf, inf, inf, 0.0f}
+                                                                       : src.posp[g.index(gi, gj, kk)];
     }
   };
   for (int kk = kb - pg.hz; kk < kb + pg.hz; ++kk) loadLayer(kk);
@@ -139,29 +150,28 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
           unsigned mask[CPT];
 #pragma unroll
           for (int c = 0; c < CPT; ++c) mask[c] = 0u;
+#pragma unroll 4
           for (int t = 0; t < m; ++t) {
-            const int4 e = sEnt[cb + t];
-            if (!interior) {
-              const int ii = i + e.z, jj = j + e.w;
-              if (ii < 0 || jj < 0 || ii >= g.nx || jj >= g.ny) continue;
-            }
-            const Vec4 q = lay[e.x];
+            const int e = *reinterpret_cast<const int*>(&sEnt[cb + t]);
+            const float4 ps = sPoison[cb + t];
+            const Vec4 q = lay[e];
+            const float poison[4] = {ps.x, ps.y, ps.z, ps.w};
 #pragma unroll
             for (int c = 0; c < CPT; ++c) {
-              const float dx = pi[c].x - q.x, dy = pi[c].y - q.y, dz = pi[c].z - q.z;
+              const float dx = pi[c].x - (q.x + poison[c]), dy = pi[c].y - q.y, dz = pi[c].z - q.z;
               const float r2 = dx * dx + dy * dy + dz * dz;
-              if (((e.y >> c) & 1) && take[c] && r2 < h2Loose && r2 > 0.0f) mask[c] |= 1u << t;
+              if (r2 < h2Loose && r2 > 0.0f) mask[c] |= 1u << t;
             }
           }
 #pragma unroll
           for (int c = 0; c < CPT; ++c) {
-            unsigned mk = mask[c];
+            unsigned mk = take[c] ? mask[c] : 0u;
             while (mk) {
               const int t = __ffs(int(mk)) - 1;
               mk &= mk - 1;
-              const int4 e = sEnt[cb + t];
+              const int2 e = *reinterpret_cast<const int2*>(&sEnt[cb + t]);
               const Vec4 q = lay[e.x];
-              const Vec4 w = src.veld[nbase + std::ptrdiff_t(e.w) * g.nx + e.z];
+              const Vec4 w = src.veld[nbase + std::ptrdiff_t(e.y)];
               acc[c].add(pi[c], vi[c], q, w, p);
             }
           }
@@ -182,25 +192,14 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
         const int kk = k + grp.z;
         if (kk < 0 || kk >= g.nz) continue;
         const Vec4* lay = sPos + ((kk - kBase) % R) * plane + center;
-        if (interior) {
 #pragma unroll 4
-          for (int s = grp.x; s < grp.y; ++s) {
-            const int2 e = *reinterpret_cast<const int2*>(&sEnt[s]);
-            const Vec4 q = lay[e.x];
+        for (int s = grp.x; s < grp.y; ++s) {
+          const int e = *reinterpret_cast<const int*>(&sEnt[s]);
+          const float4 ps = sPoison[s];
+          const Vec4 q = lay[e];
+          const float poison[4] = {ps.x, ps.y, ps.z, ps.w};
 #pragma unroll
-            for (int c = 0; c < CPT; ++c)
-              if ((e.y >> c) & 1) acc[c].add(pi[c], q, p);
-          }
-        } else {
-          for (int s = grp.x; s < grp.y; ++s) {
-            const int4 e = sEnt[s];
-            const int ii = i + e.z, jj = j + e.w;
-            if (ii < 0 || jj < 0 || ii >= g.nx || jj >= g.ny) continue;
-            const Vec4 q = lay[e.x];
-#pragma unroll
-            for (int c = 0; c < CPT; ++c)
-              if ((e.y >> c) & 1) acc[c].add(pi[c], q, p);
-          }
+          for (int c = 0; c < CPT; ++c) acc[c].add(pi[c], Vec4{q.x + poison[c], q.y, q.z, q.w}, p);
         }
       }
 #pragma unroll

@@ -26,7 +26,9 @@ TEST_F(GpuTest, LaunchErrorBecomesExceptionNamingCallFileAndLine) {
   ASSERT_FALSE(m.empty()) << "no exception";
   EXPECT_NE(m.find("tooLargeBlock"), std::string::npos) << m;
   EXPECT_NE(m.find("cuda_backend.cu:"), std::string::npos) << m;
-  EXPECT_NE(m.find("cudaErrorInvalidConfiguration"), std::string::npos) << m;
+  // The error's name and text from the runtime (drivers differ on which one an oversized block gets).
+  EXPECT_NE(m.find(": cudaError"), std::string::npos) << m;
+  EXPECT_NE(m.find("CUDA error: launch of tooLargeBlock failed at "), std::string::npos) << m;
   // The error is cleared: the device still works.
   Simulation sim(defaultScene(), SimulationOptions{"cuda", "", 0, -1});
   sim.advance();

@@ -23,12 +23,14 @@ Simulation makeSim(const std::string& backend, const std::string& neighbors = "n
   return Simulation(defaultScene(sets), o);
 }
 
-void skipUnlessReproducible(const char* what) {
-  if (!cuda::reproducibleBuild())
-    GTEST_SKIP() << "SKIPPED (fast build): " << what
-                 << " holds only in the reproducible build (configure with -DNGRID_REPRODUCIBLE=ON); "
-                    "the fast build is compared within tolerances by the FastBuild tests";
-}
+// GTEST_SKIP returns from the function it is written in: a macro, so that the test itself ends.
+#define SKIP_UNLESS_REPRODUCIBLE(what)                                                                  \
+  do {                                                                                                  \
+    if (!cuda::reproducibleBuild())                                                                     \
+      GTEST_SKIP() << "SKIPPED (fast build): " << (what)                                                \
+                   << " holds only in the reproducible build (configure with -DNGRID_REPRODUCIBLE=ON); " \
+                      "the fast build is compared within tolerances by the FastBuild tests";            \
+  } while (0)
 
 // The placed dam break, its sorting passes perturbed into real work, on both backends: the grid
 // arrangement after the passes is the same on every build (sorting has no arithmetic).
@@ -60,7 +62,7 @@ TEST_F(GpuTest, GridAfterSortingPassesEqualsCpu) {
 // One sub-stage at a time on the same input: density A -> B and forces B -> A, with every gather
 // kernel, and with the stencil in another order (which the tiled kernels keep).
 TEST_F(GpuTest, ReproducibleDensityAndForcesEqualCpu) {
-  skipUnlessReproducible("bit-equal density and forces");
+  SKIP_UNLESS_REPRODUCIBLE("bit-equal density and forces");
   Simulation sim = makeSim("cpu");
   for (int i = 0; i < 5; ++i) sim.advance();
   const HostState s = sim.fetch();
@@ -103,7 +105,7 @@ TEST_F(GpuTest, ReproducibleDensityAndForcesEqualCpu) {
 }
 
 TEST_F(GpuTest, ReproducibleDamBreakEqualsCpuForKSteps) {
-  skipUnlessReproducible("the bit-equal state after K steps");
+  SKIP_UNLESS_REPRODUCIBLE("the bit-equal state after K steps");
   const int K = 60;  // spans shape checks (every 10 steps) and finite checks (every 20)
   Simulation cpu = makeSim("cpu"), gpu = makeSim("cuda");
   for (int step = 1; step <= K; ++step) {
