@@ -78,7 +78,7 @@ RecallStats Simulation::recall() {
   return measureRecall(s, stencil_, params_.h, scene_.recallSamples);
 }
 
-void Simulation::restore(long step, long nextRelayoutTry, const HostState& state) {
+void Simulation::restore(long step, long nextRelayoutTry, long relayoutBackoff, const HostState& state) {
   if (state.nReal != params_.nReal)
     throw std::runtime_error("restart: the checkpoint holds " + std::to_string(state.nReal) + " particles, the scene " +
                              std::to_string(params_.nReal));
@@ -87,6 +87,7 @@ void Simulation::restore(long step, long nextRelayoutTry, const HostState& state
                              std::to_string(state.size()) + " cells");
   step_ = step;
   nextRelayoutTry_ = nextRelayoutTry;
+  relayoutBackoff_ = relayoutBackoff;
   if (isNgrid()) dims_ = state.dims;
   solver_->load(state);
 }
@@ -107,10 +108,13 @@ bool Simulation::relayout(const std::string& reason, double recallBefore) {
   const bool accepted = best.recall > recallBefore;
   relayouts_.push_back({step_, dims_, to, recallBefore, best.recall, reason, best.method, accepted});
   if (!accepted) {
-    // The grid as it is beats every re-layout: leave it, and wait before trying again.
-    nextRelayoutTry_ = step_ + 5L * std::max(1, scene_.relayoutCheckEvery);
+    // The grid as it is beats every re-layout: leave it, and wait before trying again, twice as long
+    // after each refusal in a row (5, 10, 20, ... checks, at most 160).
+    nextRelayoutTry_ = step_ + relayoutBackoff_ * std::max(1, scene_.relayoutCheckEvery);
+    relayoutBackoff_ = std::min(relayoutBackoff_ * 2, 160L);
     return false;
   }
+  relayoutBackoff_ = 5;
   dims_ = to;
   solver_->load(best.state);
   return true;

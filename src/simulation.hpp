@@ -7,6 +7,9 @@
 #include <vector>
 
 #include "grid_layout.hpp"
+#include "mpi/collective.hpp"
+#include "mpi/comm.hpp"
+#include "mpi/slab_decomposition.hpp"
 #include "recall.hpp"
 #include "scene.hpp"
 #include "setup.hpp"
@@ -28,15 +31,32 @@ struct SimulationOptions {
   std::string neighbors;           // empty: the scene's run.neighbors
   int device = 0;
   long long nudgeId = -1;          // >= 0: move this particle's x by one ulp before placement (noise floor)
+
+  // Distribution: one Z slab of the grid per rank of `comm` (mpi/). On one rank nothing changes
+  // and no MPI call is made, unless `slabs` asks for the slab solver there too (tests).
+  Comm comm = Comm::self();
+  std::string transport = "mpi";   // halo transport: mpi | nccl
+  // Floor on NZ for every grid choice (start and re-layouts); 0: 1 on one rank, ranks * rz on
+  // several, so that every slab keeps rz layers. Runs with the same floor are bit-identical at
+  // any rank count.
+  int minLayers = 0;
+  bool slabs = false;
+  int interiorChunks = 4;          // chunks of interior layers between polls of the halo messages
 };
+
+class SlabSolver;
 
 class Simulation {
  public:
   Simulation(const Scene& scene, const SimulationOptions& opt);
 
+  // On several ranks every call below that touches the state is collective: every rank calls it.
   void advance();              // one step, plus the periodic checks
-  HostState fetch();           // the state (grid order for ngrid)
-  RecallStats recall();        // sampled recall of the current grid (1 for the comparator)
+  HostState fetch();           // the global state (grid order for ngrid); on several ranks on rank 0 only
+  HostState fetchLocal();      // this rank's owned layers (dims NX x NY x owned); one rank: the state
+  RecallStats recall();        // sampled recall of the current grid (1 for the comparator), on every rank
+  // Recall of a state fetched with fetch(): measured on rank 0, the result on every rank.
+  RecallStats recallOf(const HostState& fetched);
 
   const Scene& scene() const { return scene_; }
   const DerivedPhysics& physics() const { return phys_; }
@@ -53,10 +73,18 @@ class Simulation {
   int placementRounds() const { return placementRounds_; }
   std::size_t bytesPerParticle() const;  // device bytes of the state and search structures, per real particle
 
-  // Continues from a saved state (a checkpoint): the grid-ordered state, the step it was taken at
-  // and the step before which no re-layout is tried. Bit for bit the run that was interrupted.
-  void restore(long step, long nextRelayoutTry, const HostState& state);
+  const Comm& comm() const { return comm_; }
+  SlabSolver* slabSolver() { return slab_; }  // null on one rank unless options.slabs
+  const SlabDecomposition& decomposition() const { return decomp_; }  // slabs only
+  int minLayers() const { return minLayers_; }
+  std::vector<long long> activeParticlesPerRank();  // real particles in each rank's owned layers
+
+  // Continues from a saved state (a checkpoint): the grid-ordered state, the step it was taken at,
+  // and the re-layout schedule (the step before which none is tried, the current back-off). Bit for
+  // bit the run that was interrupted.
+  void restore(long step, long nextRelayoutTry, long relayoutBackoff, const HostState& state);
   long nextRelayoutTry() const { return nextRelayoutTry_; }
+  long relayoutBackoff() const { return relayoutBackoff_; }
 
   // Tries to re-lay the grid now (ngrid only) and records the attempt; returns whether the new
   // layout was taken. recallBefore < 0: measure it.
@@ -65,6 +93,9 @@ class Simulation {
  private:
   void checkFinite();
   void checkShape();
+  void distribute(const HostState& globalOnRoot);  // layout from its dims, scatter, load
+  bool relayoutSlabs(const std::string& reason, double recallBefore);
+
 
   Scene scene_;
   DerivedPhysics phys_;
@@ -75,13 +106,19 @@ class Simulation {
   GridDims dims_;
   long step_ = 0;
   long nextRelayoutTry_ = 0;
+  long relayoutBackoff_ = 5;  // checks to wait after the next refused re-layout, doubled by each refusal
   int placementRounds_ = 0;
   std::vector<RelayoutRecord> relayouts_;
+  Comm comm_;
+  int minLayers_ = 1;
+  SlabDecomposition decomp_;
+  SlabSolver* slab_ = nullptr;  // solver_, when it is the slab solver
 };
 
-// Thrown when the state stops being finite: names the step and the particle.
-struct NonFiniteState : std::runtime_error {
-  using std::runtime_error::runtime_error;
+// Thrown when the state stops being finite: names the step and the particle. On several ranks every
+// rank throws it with the same message.
+struct NonFiniteState : CollectiveError {
+  using CollectiveError::CollectiveError;
 };
 
 }  // namespace ngrid
