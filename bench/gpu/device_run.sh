@@ -23,17 +23,17 @@ if [[ $what == tests || $what == all ]]; then
 fi
 if [[ $what == bench || $what == all ]]; then
   T=build-h100/tests/gpu/ngrid_gpu_steps
-  cuobjdump -sass $T | awk '/Function : /{p = ($0 ~ /gatherTiledILb[01]ELi2ELi32ELi16/)} p' >"$O/gather.sass" 2>&1
   {
     for g in tiled tiled1 tiled4 direct; do timeout 120 $T --sizes 1048576 --gather $g --steps 30 --warmup 10; done
     timeout 120 $T --sizes 1048576 --uniform --ngrid-off --steps 30 --warmup 10
-    for g in tiled tiled4 direct; do timeout 120 $T --sizes 1048576 --gather $g --stencil 2,2,4 --steps 30 --warmup 10; done
+    for g in tiled direct; do timeout 120 $T --sizes 1048576 --gather $g --stencil 2,2,4 --steps 30 --warmup 10; done
     timeout 200 $T --sizes 4194304,16777216,67108864 --steps 20 --warmup 5 --uniform
     [[ -n $big ]] && timeout 300 $T --sizes "$big" --steps 5 --warmup 2
   } 2>&1 | grep -v "^| method\|^|---" >"$O/steps.log"
   for st in default 224; do
     extra=(); [[ $st == 224 ]] && extra=(--set stencil.rx=2 --set stencil.ry=2 --set stencil.rz=4)
-    timeout 300 build-h100/ngrid bench --backend cuda --sizes 1048576 --no-accuracy --steps 30 --warmup 10 \
+    sizes=1048576; [[ $st == default ]] && sizes=1024,4096,16384,65536,262144,1048576,4194304,16777216
+    timeout 300 build-h100/ngrid bench --backend cuda --sizes $sizes --accuracy-sizes 262144 --steps 30 --warmup 10 \
       "${extra[@]}" --json "$O/bench_$st.json" >>"$O/bench.log" 2>&1
     echo "ngrid bench (stencil $st) rc=$?" >>"$S"
   done

@@ -129,28 +129,30 @@ __global__ void sortLinesShared(StateView s, LineSet ls, int lpb, int P) {
     }
   }
 
-  // Move the state once: positions from the staged copy, then velocities through the same buffer.
+  // Move the state once, and only the elements that moved: positions and ids from the staged
+  // copy, then velocities of the moved elements' sources through the same buffer.
   for (int e = threadIdx.x; e < m; e += blockDim.x) {
     const int line = lineOf(e);
     if (!sFlag[line]) continue;
-    const int t = posOf(e), q = slot(line, t);
+    const int t = posOf(e), q = slot(line, t), from = sSrc[q];
+    if (from == t) continue;
     const std::size_t c = ls.cell(L0 + line, t);
-    s.posp[c] = sPos[slot(line, sSrc[q])];
+    s.posp[c] = sPos[slot(line, from)];
     s.id[c] = sId[q];
   }
   __syncthreads();
   for (int e = threadIdx.x; e < m; e += blockDim.x) {
     const int line = lineOf(e);
     if (!sFlag[line]) continue;
-    const int t = posOf(e);
-    sPos[slot(line, t)] = s.veld[ls.cell(L0 + line, t)];
+    const int t = posOf(e), q = slot(line, t), from = sSrc[q];
+    if (from != t) sPos[q] = s.veld[ls.cell(L0 + line, from)];
   }
   __syncthreads();
   for (int e = threadIdx.x; e < m; e += blockDim.x) {
     const int line = lineOf(e);
     if (!sFlag[line]) continue;
     const int t = posOf(e), q = slot(line, t);
-    s.veld[ls.cell(L0 + line, t)] = sPos[slot(line, sSrc[q])];
+    if (sSrc[q] != t) s.veld[ls.cell(L0 + line, t)] = sPos[q];
   }
 }
 
