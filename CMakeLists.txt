@@ -132,6 +132,8 @@ add_library(ngrid_core STATIC
   src/run_command.cpp
   src/bench_command.cpp
   io/atomic_file.cpp
+  io/collective.cpp
+  io/series.cpp
   io/vtk_writer.cpp
   mpi/comm.cpp
   ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
@@ -142,6 +144,12 @@ target_compile_definitions(ngrid_core PUBLIC NGRID_HAVE_CUDA=$<BOOL:${NGRID_HAVE
                                              NGRID_HAVE_NCCL=$<BOOL:${NGRID_HAVE_NCCL}>
                                              NGRID_HAVE_HDF5=$<BOOL:${NGRID_HAVE_HDF5}>)
 target_compile_options(ngrid_core PRIVATE -Wall -Wextra)
+if(NGRID_HAVE_HDF5)
+  target_sources(ngrid_core PRIVATE io/hdf5_util.cpp io/hdf5_writer.cpp io/checkpoint.cpp)
+  target_link_libraries(ngrid_core PRIVATE HDF5::HDF5)
+else()
+  target_sources(ngrid_core PRIVATE io/hdf5_stubs.cpp)
+endif()
 
 if(NGRID_HAVE_CUDA)
   add_subdirectory(kernels/cuda)

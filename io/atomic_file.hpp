@@ -15,14 +15,27 @@ class AtomicFile {
 
   void write(const void* data, std::size_t bytes);
   void write(const std::string& s) { write(s.data(), s.size()); }
-  void commit();  // flush, fsync, rename; throws with the path and the reason on failure
+  // Flush, fsync and close the temporary file, without renaming it yet (for writers that rename
+  // only once every rank's part is complete). Throws with the path and the reason on failure.
+  void close();
+  void commit();  // close() if not yet closed, then rename into place; throws on failure
   const std::string& tempPath() const { return tmp_; }
+  const std::string& path() const { return path_; }
 
  private:
   std::string path_, tmp_;
   std::FILE* f_ = nullptr;
   bool done_ = false;
 };
+
+// The temporary name this process uses for `path` until it is complete: "PATH.tmpPID".
+std::string temporaryPath(const std::string& path);
+
+// fsync `tmp`, rename it to `path`, fsync the folder. Throws with the paths and the reason.
+void syncAndRename(const std::string& tmp, const std::string& path);
+
+// fsync a folder, so that a rename in it survives a crash (best effort: some file systems refuse).
+void syncDir(const std::string& dir);
 
 // Throws unless `dir` exists (creating it if needed) and a file can be written there.
 void ensureWritableDir(const std::string& dir);

@@ -48,7 +48,7 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
   const long outputEvery = scene.outputInterval > 0 ? std::max(1L, long(std::llround(scene.outputInterval / dt))) : 0;
 
   std::unique_ptr<io::SnapshotWriter> writer;
-  if (scene.format == "vtk") writer = io::makeVtkWriter(a.out, scene.name);
+  if (scene.format == "vtk") writer = io::makeVtkWriter(a.out, scene.name, comm);
 
   if (!a.quiet)
     std::printf("[ngrid] %s: %u particles, %s neighbours on %s, grid %s, dt = %.3g s, %ld steps, output every %ld\n",

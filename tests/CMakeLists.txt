@@ -7,10 +7,56 @@ add_executable(ngrid_unit_tests
   test_recall.cpp
   test_comparator.cpp
   test_scene_errors.cpp
-  test_simulation.cpp)
-target_link_libraries(ngrid_unit_tests PRIVATE ngrid_core GTest::gtest GTest::gtest_main)
+  test_simulation.cpp
+  mpi_test_main.cpp)
+target_link_libraries(ngrid_unit_tests PRIVATE ngrid_core GTest::gtest)
+target_compile_definitions(ngrid_unit_tests PRIVATE NGRID_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(ngrid_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
 
 if(NGRID_HAVE_CUDA)
   add_subdirectory(gpu)
+endif()
+
+# ---- I/O: snapshots (VTK XML, parallel HDF5 + XDMF) and checkpoints; collective tests at 1 and 2 ranks ----
+add_executable(ngrid_io_tests test_io.cpp mpi_test_main.cpp)
+target_link_libraries(ngrid_io_tests PRIVATE ngrid_core GTest::gtest)
+if(NGRID_HAVE_HDF5)
+  target_link_libraries(ngrid_io_tests PRIVATE HDF5::HDF5)
+endif()
+gtest_discover_tests(ngrid_io_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+if(MPIEXEC_EXECUTABLE)
+  add_test(NAME ngrid_io_tests_2ranks
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe ${MPIEXEC_PREFLAGS}
+                   $<TARGET_FILE:ngrid_io_tests> ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(ngrid_io_tests_2ranks PROPERTIES
+    LABELS mpi TIMEOUT 300
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()
+if(NGRID_HAVE_VTK)
+  # VTK's own XML reader on our files; only the IOXML module (Debian's full VTK pulls in serial HDF5).
+  add_executable(ngrid_io_vtk_tests test_io_vtk.cpp mpi_test_main.cpp)
+  target_link_libraries(ngrid_io_vtk_tests PRIVATE ngrid_core GTest::gtest VTK::IOXML)
+  vtk_module_autoinit(TARGETS ngrid_io_vtk_tests MODULES VTK::IOXML)
+  gtest_discover_tests(ngrid_io_vtk_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+endif()
+
+# ---- MPI: Z slabs over ranks (issue 4): one executable, run at 1, 2 and 3 ranks; the tests size
+# their data from MPI_Comm_size. OMP_NUM_THREADS=1 so that ranks on 2 cores do not thrash.
+add_executable(ngrid_mpi_tests
+  test_mpi_decomposition.cpp
+  test_mpi_halo.cpp
+  test_mpi_zsort.cpp
+  test_mpi_invariance.cpp
+  mpi_test_main.cpp)
+target_link_libraries(ngrid_mpi_tests PRIVATE ngrid_core GTest::gtest)
+target_compile_definitions(ngrid_mpi_tests PRIVATE NGRID_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}")
+if(MPIEXEC_EXECUTABLE)
+  foreach(ranks 1 2 3)
+    add_test(NAME ngrid_mpi_tests_${ranks}ranks
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:ngrid_mpi_tests> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(ngrid_mpi_tests_${ranks}ranks PROPERTIES
+      LABELS mpi TIMEOUT 300 PROCESSORS ${ranks}
+      ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
 endif()

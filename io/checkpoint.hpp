@@ -1,0 +1,75 @@
+// Checkpoints: the whole simulation state in one HDF5 file, written collectively through MPI-IO,
+// from which a run continues bit for bit (CPU backend).
+//
+// The file holds every cell of the grid in grid order (cell index i + nx (j + ny k)), fillers
+// included, and what Simulation::restore needs beside it. It is written under a temporary name and
+// renamed into place when complete; the checkpoint it replaces is kept as previousCheckpointPath()
+// until the next one is complete, so the last two complete checkpoints always exist and a crash at
+// any moment leaves a complete latest checkpoint (or none, before the first).
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "mpi/comm.hpp"
+#include "src/host_state.hpp"
+
+namespace ngrid::io {
+
+struct CheckpointData {
+  // This rank's block of cells, contiguous in grid order: posp, veld and id, fillers included.
+  // state.dims is the global grid (all zero for a state that is not a grid, e.g. the comparator's
+  // particle set); state.nReal the number of real particles in the whole grid.
+  HostState state;
+  std::uint64_t cellOffset = 0;  // global cell index of state's first cell (0 on one rank)
+  long step = 0;                 // the step the state was taken at
+  double time = 0;               // s
+  long nextRelayoutTry = 0;      // Simulation::nextRelayoutTry()
+  std::string scene;             // scene TOML text
+  std::string version;           // read: the ngrid version that wrote the file (write: ignored)
+  std::uint64_t cells = 0;       // read: cells in the whole file (write: ignored, the sum of blocks)
+};
+
+// What readCheckpoint insists on besides a complete, undamaged file of this format.
+struct CheckpointExpect {
+  std::uint32_t particles = 0;   // > 0: the file must hold exactly this many real particles
+  bool anyVersion = false;       // false: the file must come from this ngrid version (bit-for-bit restart)
+};
+
+// Reads from cellOffset to the end of the grid.
+constexpr std::uint64_t kRestOfGrid = std::numeric_limits<std::uint64_t>::max();
+
+// Collective over `comm`. Every rank passes its own block (data.state, data.cellOffset); the blocks
+// must tile the grid exactly: together [0, cells) with no gap or overlap, and cells ==
+// state.dims.cells() when dims are set. A rank may pass an empty block. The scalars (dims, nReal,
+// step, time, nextRelayoutTry, scene) are taken from rank 0 and must agree on every rank.
+// On failure every rank throws the same error and the previous checkpoints are untouched.
+void writeCheckpoint(const std::string& path, const Comm& comm, const CheckpointData& data);
+
+// Collective over `comm`. Each rank reads cells [cellOffset, cellOffset + cellCount) of the grid
+// (kRestOfGrid: to the end; blocks may overlap, so on one rank readCheckpoint(path, comm) reads
+// everything). The result's state.dims and state.nReal are the global grid's, as written, so on
+// one rank it goes straight into Simulation::restore. The checksum of the cells is verified when
+// the ranks' blocks tile the grid or a rank reads all of it. Throws, naming the file and the
+// reason, when it is missing, truncated, not a checkpoint, of another format or ngrid version,
+// corrupt (checksum), or does not hold the requested cells or the expected particle count.
+CheckpointData readCheckpoint(const std::string& path, const Comm& comm, std::uint64_t cellOffset = 0,
+                              std::uint64_t cellCount = kRestOfGrid, const CheckpointExpect& expect = {});
+
+// Collective. Everything but the cells (state.dims, state.nReal, step, time, ... set; the state's
+// arrays empty), with the same checks as readCheckpoint: for a caller that needs the grid's
+// dims to work out its block before reading it.
+CheckpointData readCheckpointInfo(const std::string& path, const Comm& comm, const CheckpointExpect& expect = {});
+
+// Where writeCheckpoint keeps the checkpoint that `path` replaced: "run/ckpt.h5" -> "run/ckpt.prev.h5".
+inline std::string previousCheckpointPath(const std::string& path) {
+  const std::size_t slash = path.rfind('/'), dot = path.rfind('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash) || dot == slash + 1)
+    return path + ".prev";
+  return path.substr(0, dot) + ".prev" + path.substr(dot);
+}
+
+// The checkpoint file format version this ngrid writes and reads.
+constexpr int kCheckpointFormat = 1;
+
+}  // namespace ngrid::io

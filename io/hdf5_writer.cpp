@@ -1,0 +1,160 @@
+#include <cstdio>
+#include <sstream>
+
+#include "atomic_file.hpp"
+#include "collective.hpp"
+#include "hdf5_util.hpp"
+#include "packed_particles.hpp"
+#include "series.hpp"
+#include "snapshot_writer.hpp"
+#include "src/build_info.hpp"
+
+namespace ngrid::io {
+namespace {
+
+constexpr const char* kUnits = "SI: m, m/s, kg/m^3, Pa";
+
+// Rank 0 removes the temporary file unless the snapshot was renamed into place.
+struct RemoveUnlessKept {
+  bool root;
+  std::string path;
+  bool keep = false;
+  ~RemoveUnlessKept() {
+    if (root && !keep) std::remove(path.c_str());
+  }
+};
+
+// The snapshot's <Grid> element for XDMF, indented by `indent` spaces.
+std::string xdmfGrid(const std::string& h5, long step, double time, std::uint64_t n, int indent) {
+  const std::string in(indent, ' ');
+  const std::string ns = std::to_string(n);
+  auto item = [&](const std::string& dims, const char* type, const char* dset) {
+    return in + "    <DataItem Dimensions=\"" + dims + "\" NumberType=\"" + type +
+           "\" Precision=\"4\" Format=\"HDF\">" + h5 + ":/" + dset + "</DataItem>\n";
+  };
+  auto attribute = [&](const char* name, const char* kind, const std::string& dims, const char* type) {
+    return in + "  <Attribute Name=\"" + name + "\" AttributeType=\"" + kind + "\" Center=\"Node\">\n" +
+           item(dims, type, name) + in + "  </Attribute>\n";
+  };
+  char gridName[32];
+  std::snprintf(gridName, sizeof gridName, "step_%08ld", step);
+  std::ostringstream os;
+  os << in << "<Grid Name=\"" << gridName << "\" GridType=\"Uniform\">\n"
+     << in << "  <Time Value=\"" << exactNumber(time) << "\"/>\n"
+     << in << "  <Topology TopologyType=\"Polyvertex\" Dimensions=\"" << ns << "\" NodesPerElement=\"1\"/>\n"
+     << in << "  <Geometry GeometryType=\"XYZ\">\n"
+     << item(ns + " 3", "Float", "position") << in << "  </Geometry>\n"
+     << attribute("velocity", "Vector", ns + " 3", "Float") << attribute("density", "Scalar", ns, "Float")
+     << attribute("pressure", "Scalar", ns, "Float") << attribute("id", "Scalar", ns, "UInt") << in << "</Grid>\n";
+  return os.str();
+}
+
+std::string xdmfFile(const std::string& grid) {
+  return "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n  <Domain>\n" + grid +
+         "  </Domain>\n</Xdmf>\n";
+}
+
+class Hdf5Writer final : public SnapshotWriter {
+ public:
+  Hdf5Writer(std::string dir, std::string base, const Comm& comm)
+      : dir_(std::move(dir)), base_(std::move(base)), comm_(comm) {}
+
+  void write(const HostState& local, const SnapshotInfo& info) override {
+    const long step = fromRoot(comm_, info.step);
+    const double time = fromRoot(comm_, info.time);
+    const std::string scene = fromRoot(comm_, info.scene);
+    const std::string h5 = stepFileName(base_, step, ".h5"), xmf = stepFileName(base_, step, ".xmf");
+    const std::string path = dir_ + "/" + h5;
+    const std::string tmp = fromRoot(comm_, temporaryPath(path));
+    const std::string ctx = "HDF5 snapshot " + path;
+
+    const PackedParticles p(local);
+    const RankOffset rows = exclusiveOffset(comm_, p.size());
+    h5::Quiet quiet;
+    RemoveUnlessKept guard{comm_.root(), tmp};
+    h5::Hid file, pos, vel, rho, pr, id;
+    collectiveStep(comm_, [&] {
+      h5::Hid fapl = h5::mpioFileAccess(comm_);
+      file = h5::Hid(h5::check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), ctx, "cannot create " + tmp));
+    });
+    collectiveStep(comm_, [&] {
+      h5::writeAttr(file, "time", time);
+      h5::writeAttr(file, "step", std::int64_t(step));
+      h5::writeAttr(file, "units", std::string(kUnits));
+      h5::writeAttr(file, "scene", scene);
+      h5::writeAttr(file, "particles", std::uint64_t(rows.total));
+      h5::writeAttr(file, "ngrid_version", std::string(buildInfo().version));
+      pos = h5::createDataset(file, "position", H5T_IEEE_F32LE, rows.total, 3);
+      vel = h5::createDataset(file, "velocity", H5T_IEEE_F32LE, rows.total, 3);
+      rho = h5::createDataset(file, "density", H5T_IEEE_F32LE, rows.total, 0);
+      pr = h5::createDataset(file, "pressure", H5T_IEEE_F32LE, rows.total, 0);
+      id = h5::createDataset(file, "id", H5T_STD_U32LE, rows.total, 0);
+    });
+    collectiveStep(comm_, [&] {
+      h5::Hid dxpl = h5::collectiveTransfer();
+      h5::writeRows(pos, H5T_NATIVE_FLOAT, rows.offset, p.size(), p.pos.data(), dxpl);
+      h5::writeRows(vel, H5T_NATIVE_FLOAT, rows.offset, p.size(), p.vel.data(), dxpl);
+      h5::writeRows(rho, H5T_NATIVE_FLOAT, rows.offset, p.size(), p.rho.data(), dxpl);
+      h5::writeRows(pr, H5T_NATIVE_FLOAT, rows.offset, p.size(), p.pr.data(), dxpl);
+      h5::writeRows(id, H5T_NATIVE_UINT32, rows.offset, p.size(), p.id.data(), dxpl);
+    });
+    collectiveStep(comm_, [&] {
+      for (h5::Hid* d : {&pos, &vel, &rho, &pr, &id}) d->close();
+      h5::check(file.close(), ctx, "cannot close " + tmp);
+    });
+    collectiveStep(comm_, [&] {
+      if (!comm_.root()) return;
+      syncAndRename(tmp, path);
+      guard.keep = true;
+    });
+
+    const std::string grid = xdmfGrid(h5, step, time, rows.total, 6);
+    Series next = series_;
+    next.add({step, time, xmf, grid});
+    collectiveStep(comm_, [&] {
+      if (!comm_.root()) return;
+      AtomicFile x(dir_ + "/" + xmf);
+      x.write(xdmfFile(xdmfGrid(h5, step, time, rows.total, 4)));
+      x.commit();
+      AtomicFile s(dir_ + "/" + base_ + ".xmf");
+      s.write(xdmfSeriesText(base_, next.entries()));
+      s.commit();
+    });
+    series_ = std::move(next);
+  }
+
+  void continueSeries(long step) override {
+    step = fromRoot(comm_, step);
+    std::vector<SeriesEntry> kept;
+    collectiveStep(comm_, [&] {
+      if (comm_.root()) kept = parseXdmfSeries(readTextFile(dir_ + "/" + base_ + ".xmf"));
+    });
+    for (SeriesEntry& e : kept) e.file = stepFileName(base_, e.step, ".xmf");
+    series_.assign(std::move(kept));
+    series_.keepUpTo(step);
+  }
+
+  std::vector<std::string> files() const override {
+    std::vector<std::string> out;
+    for (const auto& e : series_.entries()) {
+      out.push_back(stepFileName(base_, e.step, ".h5"));
+      out.push_back(e.file);
+    }
+    out.push_back(base_ + ".xmf");
+    return out;
+  }
+
+ private:
+  std::string dir_, base_;
+  Comm comm_;
+  Series series_;
+};
+
+}  // namespace
+
+std::unique_ptr<SnapshotWriter> makeHdf5Writer(const std::string& dir, const std::string& baseName, const Comm& comm) {
+  ensureWritableDirOnAllRanks(comm, dir);
+  return std::make_unique<Hdf5Writer>(dir, baseName, comm);
+}
+
+}  // namespace ngrid::io

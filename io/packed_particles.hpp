@@ -1,0 +1,35 @@
+// The real particles of one rank's state, packed per array for the snapshot writers (internal to io/).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "src/host_state.hpp"
+
+namespace ngrid::io {
+
+struct PackedParticles {
+  std::vector<float> pos, vel, rho, pr;  // x y z per particle, vx vy vz, density, pressure
+  std::vector<std::uint32_t> id;
+
+  // Keeps the cells whose id is below s.nReal (fillers skipped), in the order of `s`.
+  explicit PackedParticles(const HostState& s) {
+    std::size_t n = 0;
+    for (std::size_t c = 0; c < s.size(); ++c) n += s.id[c] < s.nReal;
+    pos.reserve(3 * n);
+    vel.reserve(3 * n);
+    rho.reserve(n);
+    pr.reserve(n);
+    id.reserve(n);
+    for (std::size_t c = 0; c < s.size(); ++c) {
+      if (s.id[c] >= s.nReal) continue;
+      pos.insert(pos.end(), {s.posp[c].x, s.posp[c].y, s.posp[c].z});
+      vel.insert(vel.end(), {s.veld[c].x, s.veld[c].y, s.veld[c].z});
+      rho.push_back(s.veld[c].w);
+      pr.push_back(s.posp[c].w);
+      id.push_back(s.id[c]);
+    }
+  }
+  std::size_t size() const { return id.size(); }
+};
+
+}  // namespace ngrid::io
