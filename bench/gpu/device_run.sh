@@ -2,7 +2,7 @@
 # One device call: the gpu tests of both builds, then the stage timings. Logs under $OUT, a short
 # summary printed last. Run from the project root after `source .device/setup.sh`, carrying
 # .device, build-h100/tests/gpu, build-h100-repro/tests/gpu and build-h100/ngrid.
-#   bash bench/gpu/device_run.sh [tests|bench|all] [large sizes for ngrid_gpu_steps, e.g. 536870912]
+#   bash bench/gpu/device_run.sh [tests|bench|all|final] [large sizes for ngrid_gpu_steps, e.g. 536870912]
 set -u -o pipefail
 what=${1:-all}
 big=${2:-}
@@ -12,7 +12,7 @@ S=$O/summary.txt
 : >"$S"
 { nvidia-smi --query-gpu=name,memory.total,clocks.sm,clocks.max.sm,clocks.mem,power.draw --format=csv;
   ldd build-h100/ngrid | grep -E "toml|not found"; } >>"$S" 2>&1
-if [[ $what == tests || $what == all ]]; then
+if [[ $what == tests || $what == all || $what == final ]]; then
   for b in build-h100 build-h100-repro; do
     (cd $b/tests/gpu && timeout 400 ctest -L gpu --output-on-failure --timeout 300) >"$O/ctest_${b#build-}.log" 2>&1
     echo "ctest -L gpu in $b: rc=$?" >>"$S"
@@ -32,13 +32,19 @@ if [[ $what == bench || $what == all ]]; then
   } 2>&1 | grep -v "^| method\|^|---" >"$O/steps.log"
   for st in default 224; do
     extra=(); [[ $st == 224 ]] && extra=(--set stencil.rx=2 --set stencil.ry=2 --set stencil.rz=4)
-    sizes=1048576; [[ $st == default ]] && sizes=1024,4096,16384,65536,262144,1048576,4194304,16777216
-    timeout 300 build-h100/ngrid bench --backend cuda --sizes $sizes --accuracy-sizes 262144 --steps 30 --warmup 10 \
+    sizes=(1048576); [[ $st == default ]] && sizes=(1024 4096 16384 65536 262144 1048576 4194304 16777216)
+    timeout 300 build-h100/ngrid bench --backend cuda --sizes "${sizes[@]}" --accuracy-sizes 262144 --steps 30 --warmup 10 \
       "${extra[@]}" --json "$O/bench_$st.json" >>"$O/bench.log" 2>&1
     echo "ngrid bench (stencil $st) rc=$?" >>"$S"
   done
   grep "^| [0-9]" "$O/bench.log" >>"$S"
   echo "| method | particles | grid (stencil) | maintain ms | density ms | forces ms | step ms | B/particle | device |" >>"$S"
   cut -c1-250 "$O/steps.log" >>"$S"
+fi
+if [[ $what == final ]]; then
+  timeout 240 build-h100/ngrid bench --backend cuda --sizes 1024 4096 16384 65536 262144 1048576 4194304 \
+    --accuracy-sizes 262144 --steps 30 --warmup 10 --json "$O/bench_default.json" >"$O/bench.log" 2>&1
+  echo "ngrid bench (default stencil) rc=$?" >>"$S"
+  grep "^| [0-9]" "$O/bench.log" >>"$S"
 fi
 cat "$S"

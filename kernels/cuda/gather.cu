@@ -1,7 +1,6 @@
 #include <algorithm>
 #include <cstdlib>
 #include <map>
-#include <queue>
 #include <tuple>
 #include <type_traits>
 #include <sstream>
@@ -92,14 +91,9 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
 
   const int i0 = blockIdx.x * TI, j0 = blockIdx.y * TJ;
   const int kb = k0 + blockIdx.z * kChunk, ke = min(k1, kb + kChunk);
-  // A warp covers 8 x 4 cells of the tile (conflict-free 128-byte rows of shared memory), so that
-  // a grid a few cells wider than a multiple of the tile leaves whole warps idle, not whole rows.
-  static_assert(TI % 8 == 0 && TJ % 4 == 0, "tile of 8 x 4 warps");
-  const int lane = threadIdx.x & 31, warp = threadIdx.x >> 5;
-  const int tx = (warp % (TI / 8)) * 8 + (lane & 7), ty = (warp / (TI / 8)) * 4 + (lane >> 3);
+  const int tx = threadIdx.x % TI, ty = threadIdx.x / TI;
   const int i = i0 + tx, j = j0 + ty;
   const bool active = i < g.nx && j < g.ny;
-  const bool warpActive = __any_sync(0xffffffffu, active);
   const int kBase = kb - pg.hz;  // slot of layer kk: (kk - kBase) % R
   const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
 
@@ -122,10 +116,6 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
 #pragma unroll
     for (int c = 0; c < CPT; ++c) loadLayer(k + pg.hz + c);
     __syncthreads();
-    if (!warpActive) {
-      __syncthreads();
-      continue;
-    }
     Vec4 pi[CPT], vi[CPT];
     std::uint32_t id[CPT];
     bool take[CPT];  // the cell exists and is a real particle
@@ -238,16 +228,16 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
 struct TileShape {
   int ti, tj;
 };
-constexpr TileShape kShapes[] = {{16, 32}, {16, 16}, {16, 8}, {8, 8}};
+constexpr TileShape kShapes[] = {{32, 16}, {32, 8}, {32, 4}, {16, 4}};
 constexpr int kNumShapes = int(sizeof(kShapes) / sizeof(kShapes[0]));
 
 template <bool kForces, int CPT>
 const void* kernelOf(int v) {
   switch (v) {
-    case 0: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 16, 32>);
-    case 1: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 16, 16>);
-    case 2: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 16, 8>);
-    default: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 8, 8>);
+    case 0: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 32, 16>);
+    case 1: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 32, 8>);
+    case 2: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 32, 4>);
+    default: return reinterpret_cast<const void*>(gatherTiled<kForces, CPT, 16, 4>);
   }
 }
 
@@ -263,16 +253,16 @@ void launchShape(int v, dim3 grid, std::size_t smem, cudaStream_t s, ConstStateV
   const unsigned threads = unsigned(kShapes[v].ti * kShapes[v].tj);
   switch (v) {
     case 0:
-      gatherTiled<kForces, CPT, 16, 32><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
+      gatherTiled<kForces, CPT, 32, 16><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
       break;
     case 1:
-      gatherTiled<kForces, CPT, 16, 16><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
+      gatherTiled<kForces, CPT, 32, 8><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
       break;
     case 2:
-      gatherTiled<kForces, CPT, 16, 8><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
+      gatherTiled<kForces, CPT, 32, 4><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
       break;
     default:
-      gatherTiled<kForces, CPT, 8, 8><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
+      gatherTiled<kForces, CPT, 16, 4><<<grid, threads, smem, s>>>(src, dst, g, k0, k1, kChunk, pg, p, h2Loose, bad, call);
       break;
   }
   NGRID_CUDA_CHECK_LAUNCH("gatherTiled");
@@ -357,7 +347,6 @@ void GridGather::setStencil(const std::vector<CellOffset>& st) {
   }
   density_ = plan(false);
   forces_ = plan(true);
-  chunkCache_.clear();
 }
 
 GridGather::Plan GridGather::plan(bool forces) const {
@@ -393,64 +382,22 @@ std::string GridGather::describe() const {
   return os.str();
 }
 
-int GridGather::chunkFor(bool forces, const Plan& pl, GridDims g, int k0, int k1) {
-  const ChunkKey key{forces, g.nx, g.ny, g.nz, k0, k1};
-  for (const auto& [k, v] : chunkCache_)
-    if (k == key) return v;
-  // A block walks a chunk of k and loads 2 hz halo layers beyond it. The hardware hands blocks to
-  // free slots in launch order: simulate that for each chunk length (a multiple of the cells per
-  // thread) with a block's cost = (layers + halo share) x its fraction of active warps, and keep
-  // the shortest makespan.
-  const int ti = kShapes[pl.shape].ti, tj = kShapes[pl.shape].tj, cpt = progCpt_, nk = k1 - k0;
-  const int tilesI = (g.nx + ti - 1) / ti, tilesJ = (g.ny + tj - 1) / tj;
-  std::vector<double> warpShare;
-  for (int b = 0; b < tilesJ; ++b)
-    for (int a = 0; a < tilesI; ++a) {
-      const int ai = std::min(ti, g.nx - a * ti), aj = std::min(tj, g.ny - b * tj);
-      warpShare.push_back(double(((ai + 7) / 8) * ((aj + 3) / 4)) / double((ti / 8) * (tj / 4)));
-    }
-  const int slots = std::max(1, dev_.smCount * pl.blocksPerSm);
-  const double halo = 0.1 * 2 * hz_, fixed = 1.0;
-  int bestChunk = nk;
-  double best = 1e300;
-  double shareSum = 0;
-  for (double w : warpShare) shareSum += w;
-  std::vector<int> candidates;
-  for (int m = 1; cpt * m < nk; m = m < 4 ? m + 1 : m + m / 4) candidates.push_back(cpt * m);
-  candidates.push_back(((nk + cpt - 1) / cpt) * cpt);
-  for (int kc : candidates) {
-    const int chunks = (nk + kc - 1) / kc;
-    const long long blocks = (long long)warpShare.size() * chunks;
-    double makespan = 0;
-    if (blocks > 8LL * slots) {
-      // Many blocks: the tail is small beside the average load.
-      makespan = shareSum * (double(nk) + chunks * (halo + fixed)) / slots + (kc + halo + fixed);
-    } else {
-      std::priority_queue<double, std::vector<double>, std::greater<double>> free;
-      for (int q = 0; q < slots; ++q) free.push(0.0);
-      for (int z = 0; z < chunks; ++z) {
-        const int layers = std::min(kc, nk - z * kc);
-        for (double w : warpShare) {
-          const double t = free.top() + (layers + halo + fixed) * w;
-          free.pop();
-          free.push(t);
-          makespan = std::max(makespan, t);
-        }
-      }
-    }
-    if (makespan < best - 1e-9) best = makespan, bestChunk = kc;
-  }
-  if (chunkCache_.size() > 16) chunkCache_.clear();
-  chunkCache_.push_back({key, bestChunk});
-  return bestChunk;
-}
-
 void GridGather::launchTiled(bool forces, const Plan& pl, ConstStateView src, StateView dst, GridDims g, int k0,
                              int k1, const SphParams& p, BadFlags* bad, int call, cudaStream_t s) {
   const int ti = kShapes[pl.shape].ti, tj = kShapes[pl.shape].tj, cpt = progCpt_;
   const long long tiles = (long long)((g.nx + ti - 1) / ti) * ((g.ny + tj - 1) / tj);
   const int nk = k1 - k0;
-  const int kChunk = chunkFor(forces, pl, g, k0, k1);
+  // Chunks of k: a block loads 2 hz halo layers beyond its chunk; pick the chunk (a multiple of
+  // the cells per thread) that minimises waves x (chunk + halo cost).
+  const long long slots = (long long)dev_.smCount * pl.blocksPerSm;
+  int kChunk = nk;
+  double best = 1e300;
+  for (int kc = cpt; kc < nk + cpt; kc += cpt) {
+    const long long blocks = tiles * ((nk + kc - 1) / kc);
+    const double waves = double((blocks + slots - 1) / slots);
+    const double cost = waves * (double(std::min(kc, nk)) + 0.15 * 2 * hz_);
+    if (cost < best - 1e-9) best = cost, kChunk = kc;
+  }
   const dim3 grid(unsigned((g.nx + ti - 1) / ti), unsigned((g.ny + tj - 1) / tj), unsigned((nk + kChunk - 1) / kChunk));
   const Program pg{entries_.get(), groups_.get(), nEntries_, nGroups_, hx_, hy_, hz_};
   // Mark pairs up to a hair beyond h: the exact test of the pair term decides.

@@ -5,7 +5,6 @@
 #include <cuda_runtime.h>
 
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "device_support.cuh"
@@ -31,7 +30,6 @@ class GridGather {
     int blocksPerSm = 0;
   };
   Plan plan(bool forces) const;
-  int chunkFor(bool forces, const Plan& pl, GridDims g, int k0, int k1);
   void launchTiled(bool forces, const Plan& pl, ConstStateView src, StateView dst, GridDims g, int k0, int k1,
                    const SphParams& p, BadFlags* bad, int call, cudaStream_t s);
 
@@ -44,14 +42,6 @@ class GridGather {
   DeviceArray<int4> entries_;        // the tiled program: (di, dj, cell flags, 0)
   DeviceArray<int4> groups_;         // (begin, end, r, 0): entries on layer k + r
   Plan density_, forces_;
-  struct ChunkKey {
-    bool forces;
-    int nx, ny, nz, k0, k1;
-    bool operator==(const ChunkKey& o) const {
-      return forces == o.forces && nx == o.nx && ny == o.ny && nz == o.nz && k0 == o.k0 && k1 == o.k1;
-    }
-  };
-  std::vector<std::pair<ChunkKey, int>> chunkCache_;  // chunk length per launch shape
 };
 
 }  // namespace ngrid::cuda
