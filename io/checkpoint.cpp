@@ -172,6 +172,7 @@ void openChecked(const std::string& path, const Comm& comm, const CheckpointExpe
     m.step = long(h5::readAttrInt(o.file, "step"));
     m.time = h5::readAttrDouble(o.file, "time");
     m.nextRelayoutTry = long(h5::readAttrInt(o.file, "next_relayout_try"));
+    m.relayoutBackoff = long(h5::readAttrInt(o.file, "relayout_backoff"));
     m.scene = h5::readAttrString(o.file, "scene");
     o.checksum = h5::readAttrUInt(o.file, "checksum");
     if (m.state.dims.cells() != 0 && m.state.dims.cells() != m.cells)
@@ -208,6 +209,7 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
 
   // Rank 0's scalars, checked against every rank's.
   const long step = fromRoot(comm, data.step), next = fromRoot(comm, data.nextRelayoutTry);
+  const long backoff = fromRoot(comm, data.relayoutBackoff);
   const double time = fromRoot(comm, data.time);
   const std::string scene = fromRoot(comm, data.scene);
   long dimsNReal[4] = {s.dims.nx, s.dims.ny, s.dims.nz, long(s.nReal)};
@@ -255,6 +257,7 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
     h5::writeAttr(file, "step", std::int64_t(step));
     h5::writeAttr(file, "time", time);
     h5::writeAttr(file, "next_relayout_try", std::int64_t(next));
+    h5::writeAttr(file, "relayout_backoff", std::int64_t(backoff));
     h5::writeAttr(file, "scene", scene);
     h5::writeAttr(file, "checksum", checksum);
     h5::writeAttr(file, "layout", std::string(kLayout));

@@ -25,6 +25,7 @@ struct CheckpointData {
   long step = 0;                 // the step the state was taken at
   double time = 0;               // s
   long nextRelayoutTry = 0;      // Simulation::nextRelayoutTry()
+  long relayoutBackoff = 0;      // Simulation::relayoutBackoff()
   std::string scene;             // scene TOML text
   std::string version;           // read: the ngrid version that wrote the file (write: ignored)
   std::uint64_t cells = 0;       // read: cells in the whole file (write: ignored, the sum of blocks)
@@ -41,8 +42,9 @@ constexpr std::uint64_t kRestOfGrid = std::numeric_limits<std::uint64_t>::max();
 
 // Collective over `comm`. Every rank passes its own block (data.state, data.cellOffset); the blocks
 // must tile the grid exactly: together [0, cells) with no gap or overlap, and cells ==
-// state.dims.cells() when dims are set. A rank may pass an empty block. The scalars (dims, nReal,
-// step, time, nextRelayoutTry, scene) are taken from rank 0 and must agree on every rank.
+// state.dims.cells() when dims are set. A rank may pass an empty block. The scalars (step, time,
+// nextRelayoutTry, relayoutBackoff, scene) are taken from rank 0; dims and nReal must agree on
+// every rank (the global grid's, not a slab's: a slab's dims are refused).
 // On failure every rank throws the same error and the previous checkpoints are untouched.
 void writeCheckpoint(const std::string& path, const Comm& comm, const CheckpointData& data);
 

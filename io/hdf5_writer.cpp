@@ -153,6 +153,7 @@ class Hdf5Writer final : public SnapshotWriter {
 }  // namespace
 
 std::unique_ptr<SnapshotWriter> makeHdf5Writer(const std::string& dir, const std::string& baseName, const Comm& comm) {
+  checkBaseName(baseName);
   ensureWritableDirOnAllRanks(comm, dir);
   return std::make_unique<Hdf5Writer>(dir, baseName, comm);
 }

@@ -1,5 +1,6 @@
 #include "series.hpp"
 
+#include <charconv>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +19,14 @@ void Series::keepUpTo(long step) {
   while (!entries_.empty() && entries_.back().step > step) entries_.pop_back();
 }
 
+void checkBaseName(const std::string& base) {
+  if (base.empty()) throw std::runtime_error("snapshot name (the scene's name) is empty");
+  const std::size_t bad = base.find_first_of("/&<>\"'");
+  if (bad != std::string::npos)
+    throw std::runtime_error("snapshot name (the scene's name) \"" + base + "\" contains '" + base[bad] +
+                             "': use letters, digits, '_', '-' or '.'");
+}
+
 std::string stepFileName(const std::string& base, long step, const std::string& ext) {
   char num[32];
   std::snprintf(num, sizeof num, "_%08ld", step);
@@ -26,8 +35,8 @@ std::string stepFileName(const std::string& base, long step, const std::string& 
 
 std::string exactNumber(double v) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // the shortest text that reads back as v
+  return std::string(buf, r.ptr);
 }
 
 namespace {

@@ -26,6 +26,10 @@ class Series {
   std::vector<SeriesEntry> entries_;
 };
 
+// Throws unless `base` can name snapshot files and stand in XML unescaped: not empty, no '/', none
+// of & < > " '. Called by the writer factories.
+void checkBaseName(const std::string& base);
+
 // "BASE_%08ld" + ext: the name of a snapshot's file.
 std::string stepFileName(const std::string& base, long step, const std::string& ext);
 

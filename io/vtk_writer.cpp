@@ -166,6 +166,7 @@ class VtkWriter final : public SnapshotWriter {
 }  // namespace
 
 std::unique_ptr<SnapshotWriter> makeVtkWriter(const std::string& dir, const std::string& baseName, const Comm& comm) {
+  checkBaseName(baseName);
   ensureWritableDirOnAllRanks(comm, dir);
   return std::make_unique<VtkWriter>(dir, baseName, comm);
 }

@@ -18,6 +18,7 @@
 #include "io/collective.hpp"
 #include "io/snapshot_writer.hpp"
 #include "src/build_info.hpp"
+#include "src/simulation.hpp"
 
 #if NGRID_HAVE_HDF5
 #include <hdf5.h>
@@ -289,6 +290,11 @@ TEST(Collective, AgreeThrowsTheSameErrorOnEveryRank) {
 
 // ---- VTK XML ----
 
+TEST(VtkWriter, RefusesANameThatCannotNameFiles) {
+  expectThrowWith([] { io::makeVtkWriter(fs::temp_directory_path().string(), "a&b", world()); }, "contains '&'");
+  expectThrowWith([] { io::makeVtkWriter(fs::temp_directory_path().string(), "a/b", world()); }, "contains '/'");
+}
+
 TEST(VtkWriter, EachRankWritesAPieceThatReadsBackExactly) {
   const Comm c = world();
   const std::string dir = sharedDir("vtk_piece");
@@ -501,6 +507,7 @@ io::CheckpointData checkpointOf(const TestGrid& g, int rank, long step) {
   d.step = step;
   d.time = step * 1.25e-4;
   d.nextRelayoutTry = step + 17;
+  d.relayoutBackoff = 2 * step + 5;
   d.scene = "[run]\nsteps = " + std::to_string(step) + "\n";
   return d;
 }
@@ -696,6 +703,7 @@ TEST(Checkpoint, RoundTripIsBitIdentical) {
   EXPECT_EQ(d.step, 40);
   EXPECT_EQ(d.time, 40 * 1.25e-4);
   EXPECT_EQ(d.nextRelayoutTry, 57);
+  EXPECT_EQ(d.relayoutBackoff, 85);
   EXPECT_EQ(d.scene, "[run]\nsteps = 40\n");
   EXPECT_EQ(d.version, buildInfo().version);
   if (c.root()) EXPECT_TRUE(leftovers(dir).empty());
@@ -718,6 +726,10 @@ TEST(Checkpoint, ReadsBackOnAnyDecomposition) {
   EXPECT_EQ(part.state.size(), cnt);
   EXPECT_EQ(std::memcmp(part.state.posp.data(), g.all.posp.data() + off, cnt * 16), 0);
   EXPECT_EQ(std::memcmp(part.state.id.data(), g.all.id.data() + off, cnt * 4), 0);
+  // Rank 0 reads all of it, the others nothing (a restart that scatters from rank 0).
+  const io::CheckpointData root = io::readCheckpoint(path, c, 0, c.root() ? io::kRestOfGrid : 0);
+  EXPECT_EQ(root.state.size(), c.root() ? g.all.size() : 0u);
+  if (c.root()) EXPECT_TRUE(sameState(root.state, g.all));
   // The metadata alone.
   const io::CheckpointData info = io::readCheckpointInfo(path, c);
   EXPECT_EQ(info.state.dims, g.all.dims);
@@ -833,6 +845,39 @@ TEST(Checkpoint, AParticleSetWithoutAGridRoundTrips) {
   io::writeCheckpoint(path, c, d);
   const io::CheckpointData r = io::readCheckpoint(path, c, d.cellOffset, d.state.size());
   EXPECT_TRUE(sameState(r.state, d.state));
+  removeShared(dir);
+}
+
+TEST(Checkpoint, ARestartedRunEqualsTheUninterruptedOneBitForBit) {
+  // One simulation per rank (Comm::self), each with its own file.
+  const std::string dir = sharedDir("ckpt_restart");
+  const std::string path = dir + "/ckpt_r" + std::to_string(world().rank) + ".h5";
+  const Scene scene = defaultScene({"physics.spacing=0.05"});
+  SimulationOptions opt;
+  opt.backend = "cpu";
+  Simulation a(scene, opt);
+  for (int i = 0; i < 25; ++i) a.advance();
+  io::CheckpointData d;
+  d.state = a.fetch();
+  d.step = a.step();
+  d.time = a.time();
+  d.nextRelayoutTry = a.nextRelayoutTry();
+  d.relayoutBackoff = a.relayoutBackoff();
+  d.scene = scene.sourceText;
+  io::writeCheckpoint(path, Comm::self(), d);
+  for (int i = 0; i < 35; ++i) a.advance();
+
+  Simulation b(scene, opt);
+  io::CheckpointExpect expect;
+  expect.particles = b.particles();
+  const io::CheckpointData r = io::readCheckpoint(path, Comm::self(), 0, io::kRestOfGrid, expect);
+  EXPECT_EQ(r.scene, scene.sourceText);
+  b.restore(r.step, r.nextRelayoutTry, r.relayoutBackoff, r.state);
+  EXPECT_EQ(b.time(), r.time);
+  while (b.step() < a.step()) b.advance();
+  EXPECT_EQ(b.step(), 60);
+  EXPECT_TRUE(sameState(a.fetch(), b.fetch()));
+  EXPECT_FALSE(sameState(a.fetch(), d.state));  // the fluid moved after the checkpoint
   removeShared(dir);
 }
 
