@@ -52,7 +52,7 @@ void robustExtents(const std::vector<Vec4>& sample, double spacing, double out[3
     const float vlo = v[lo];
     std::nth_element(v.begin(), v.begin() + hi, v.end());
     const float vhi = v[hi];
-    out[a] = (hi > lo ? double(vhi - vlo) * double(m - 1) / double(hi - lo) : 0.0) + spacing;
+    out[a] = double(vhi - vlo) + spacing;
   }
 }
 

@@ -16,8 +16,8 @@ namespace ngrid {
 GridDims gridDimsForFootprint(std::size_t n, double lx, double ly, double spacing, int minNz = 1);
 
 // Extents (m) of a fluid from a sample of its particles' positions: the range between the 0.5th and
-// 99.5th percentiles on each axis, scaled back to the full range, plus one spacing (a lattice of
-// n points spans n spacings, not n - 1).
+// 99.5th percentiles on each axis (a few splashing particles do not count) plus one spacing (a
+// lattice of n points spans n spacings, not n - 1; a lattice's percentiles are its end points).
 void robustExtents(const std::vector<Vec4>& sample, double spacing, double out[3]);
 
 // Every stride-th real particle of the state (stride 1: all of them).
