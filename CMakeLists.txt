@@ -136,6 +136,13 @@ add_library(ngrid_core STATIC
   io/series.cpp
   io/vtk_writer.cpp
   mpi/comm.cpp
+  mpi/collective.cpp
+  mpi/slab_decomposition.cpp
+  mpi/slab_transfer.cpp
+  mpi/mpi_transport.cpp
+  mpi/halo_exchange.cpp
+  mpi/cross_rank_sort.cpp
+  mpi/slab_solver.cpp
   ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
 target_include_directories(ngrid_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ngrid_core PUBLIC OpenMP::OpenMP_CXX MPI::MPI_CXX tomlplusplus::tomlplusplus CLI11::CLI11
@@ -154,6 +161,12 @@ endif()
 if(NGRID_HAVE_CUDA)
   add_subdirectory(kernels/cuda)
   target_link_libraries(ngrid_core PUBLIC ngrid_cuda)
+endif()
+if(NGRID_HAVE_NCCL)
+  # The NCCL halo transport (mpi/transport.hpp says what it does and why it is not enabled yet).
+  target_sources(ngrid_core PRIVATE mpi/nccl_transport.cpp)
+  target_include_directories(ngrid_core PRIVATE ${NCCL_INCLUDE_DIR})
+  target_link_libraries(ngrid_core PUBLIC ${NCCL_LIBRARY} CUDA::cudart_static)
 endif()
 
 add_executable(ngrid src/main.cpp)

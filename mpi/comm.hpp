@@ -19,6 +19,9 @@ struct Comm {
   MPI_Comm comm = MPI_COMM_WORLD;
   int rank = 0, size = 1;
   static Comm world();
+  // A communicator of this process alone (the default of a Simulation): no MPI call is made on it,
+  // so that programs that never initialise MPI can use it.
+  static Comm self() { return Comm{MPI_COMM_SELF, 0, 1}; }
   bool root() const { return rank == 0; }
   // Rank within the node (for choosing a GPU).
   int localRank() const;

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "io/atomic_file.hpp"
+#include "mpi/collective.hpp"
 #include "simulation.hpp"
 #include "summary.hpp"
 
@@ -141,7 +142,9 @@ std::string human(double bytes) {
 }  // namespace
 
 int benchCommand(const BenchArgs& a, const Comm& comm, const std::string& commandLine) {
-  if (comm.size > 1) throw std::runtime_error("ngrid bench runs on one rank");
+  if (comm.size > 1)
+    throw CollectiveError("ngrid bench runs on one rank, got " + std::to_string(comm.size) +
+                          "; for halo traffic and step times on several ranks run jobs/halo_bench.sh");
   if (a.threads > 0) omp_set_num_threads(a.threads);
   if (a.steps < 1) throw std::runtime_error("--steps must be >= 1, got " + std::to_string(a.steps));
   std::vector<long> sizes = a.sizes, acc = a.accuracySizes;

@@ -17,8 +17,11 @@ struct RunArgs {
   int threads = 0;                   // 0: OpenMP's default
   double progressSeconds = 5.0;
   bool quiet = false;
+  std::string transport = "mpi";     // halo transport on several ranks: mpi | nccl
+  int minLayers = 0;                 // floor on NZ; 0: 1 on one rank, ranks * rz on several
 };
 
+// On several ranks every rank calls it (collective); rank 0 prints and writes summary.json.
 int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLine);
 
 struct BenchArgs {

@@ -2,10 +2,91 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <sstream>
 
 #include "build_info.hpp"
 #include "commands.hpp"
+#include "mpi/collective.hpp"
 #include "mpi/comm.hpp"
+
+namespace {
+
+// Collective errors are printed once, by rank 0, and end every rank normally; any other error on
+// one rank of several is printed with its rank and aborts them all, so that none waits forever.
+int fail(const ngrid::Comm& comm, const std::exception& e, bool collective) {
+  if (comm.size > 1 && !collective) {
+    std::fprintf(stderr, "ngrid: error on rank %d of %d: %s\n", comm.rank, comm.size, e.what());
+    std::fflush(stderr);
+    MPI_Abort(comm.comm, 2);
+  }
+  if (comm.root()) std::fprintf(stderr, "ngrid: error: %s\n", e.what());
+  return 2;
+}
+
+// Parses the command line and runs the subcommand; its exit code.
+int dispatch(int argc, char** argv, const ngrid::Comm& comm, const std::string& commandLine) {
+  int rc = 0;
+  const auto& bi = ngrid::buildInfo();
+
+  CLI::App app{"ngrid: SPH fluids on the neighbourhood grid (Joselli et al. 2015), on CPU or GPU, over MPI ranks"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("ngrid ") + bi.version + " (" + bi.commit + ", " + bi.buildType +
+                                        (bi.cuda ? ", CUDA" : ", CPU only") + ")");
+
+  ngrid::RunArgs r;
+  CLI::App* run = app.add_subcommand("run", "Run a scene (the embedded dam break when no file is given)");
+  run->add_option("scene", r.scene, "Scene file (TOML); see README 'Scene keys'")->check(CLI::ExistingFile);
+  run->add_option("--set", r.sets, "Override a scene key, e.g. --set physics.spacing=0.01 (repeatable)");
+  run->add_option("--steps", r.steps, "Number of steps (overrides run.steps and run.end_time)");
+  run->add_option("--out", r.out, "Output folder for snapshots and summary.json")->capture_default_str();
+  run->add_option("--neighbors", r.neighbors,
+                  "ngrid (the neighbourhood grid) or uniform (exact comparator; one rank only: under mpirun "
+                  "with more than one rank it is an error)")
+      ->check(CLI::IsMember({"ngrid", "uniform"}));
+  run->add_option("--backend", r.backend, "cpu, cuda or auto (cuda when a GPU is present)")
+      ->check(CLI::IsMember({"cpu", "cuda", "auto"}))
+      ->capture_default_str();
+  run->add_option("--threads", r.threads, "OpenMP threads for the CPU backend (default: OMP_NUM_THREADS or all cores)");
+  run->add_option("--progress", r.progressSeconds, "Seconds between progress lines")->capture_default_str();
+  run->add_flag("--quiet", r.quiet, "No progress lines");
+  run->add_option("--transport", r.transport,
+                  "Halo transport between ranks: mpi (host buffers) or nccl (device buffers; not enabled yet)")
+      ->check(CLI::IsMember({"mpi", "nccl"}))
+      ->capture_default_str();
+  run->add_option("--min-layers", r.minLayers,
+                  "Floor on the grid's NZ at start and at every re-layout (default: 1 on one rank, ranks x "
+                  "stencil.rz on several, so that each Z slab keeps rz layers). Runs with the same floor give "
+                  "the same state bit for bit on any number of ranks");
+
+  ngrid::BenchArgs b;
+  CLI::App* bench = app.add_subcommand("bench", "Reproduce the paper's Table 1 (timings) and Table 2 (memory, accuracy)");
+  bench->add_option("--backend", b.backend, "cpu, cuda or auto")->check(CLI::IsMember({"cpu", "cuda", "auto"}))->capture_default_str();
+  bench->add_option("--sizes", b.sizes, "Particle counts for Table 1 (default 1024 .. 1048576)");
+  bench->add_option("--accuracy-sizes", b.accuracySizes, "Particle counts for Table 2 (default 1024 .. 262144)");
+  bench->add_option("--steps", b.steps, "Timed steps per size (median reported)")->capture_default_str();
+  bench->add_option("--warmup", b.warmup, "Untimed steps before timing")->capture_default_str();
+  bench->add_option("--accuracy-time", b.accuracyTime, "Simulated seconds for the Table 2 comparison")->capture_default_str();
+  bench->add_option("--json", b.json, "JSON output file")->capture_default_str();
+  bench->add_option("--markdown", b.markdown, "Markdown output file (also printed)");
+  bench->add_option("--set", b.sets, "Override a key of the bench scene (repeatable)");
+  bench->add_option("--threads", b.threads, "OpenMP threads for the CPU backend");
+  bench->add_flag("--no-accuracy", b.skipAccuracy, "Skip Table 2");
+  bench->add_flag("--no-timing", b.skipTiming, "Skip Table 1");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // Every rank parses the same line; rank 0 speaks.
+    std::ostringstream quiet;
+    rc = comm.root() ? app.exit(e) : app.exit(e, quiet, quiet);
+    return rc;
+  }
+  if (run->parsed()) rc = ngrid::runCommand(r, comm, commandLine);
+  else if (bench->parsed()) rc = ngrid::benchCommand(b, comm, commandLine);
+  return rc;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::string commandLine;
@@ -14,51 +95,13 @@ int main(int argc, char** argv) {
   try {
     ngrid::MpiSession mpi(&argc, &argv);
     const ngrid::Comm comm = ngrid::Comm::world();
-    const auto& bi = ngrid::buildInfo();
-
-    CLI::App app{"ngrid: SPH fluids on the neighbourhood grid (Joselli et al. 2015), on CPU or GPU, over MPI ranks"};
-    app.require_subcommand(1);
-    app.set_version_flag("--version", std::string("ngrid ") + bi.version + " (" + bi.commit + ", " + bi.buildType +
-                                          (bi.cuda ? ", CUDA" : ", CPU only") + ")");
-
-    ngrid::RunArgs r;
-    CLI::App* run = app.add_subcommand("run", "Run a scene (the embedded dam break when no file is given)");
-    run->add_option("scene", r.scene, "Scene file (TOML); see README 'Scene keys'")->check(CLI::ExistingFile);
-    run->add_option("--set", r.sets, "Override a scene key, e.g. --set physics.spacing=0.01 (repeatable)");
-    run->add_option("--steps", r.steps, "Number of steps (overrides run.steps and run.end_time)");
-    run->add_option("--out", r.out, "Output folder for snapshots and summary.json")->capture_default_str();
-    run->add_option("--neighbors", r.neighbors, "ngrid (the neighbourhood grid) or uniform (exact comparator)")
-        ->check(CLI::IsMember({"ngrid", "uniform"}));
-    run->add_option("--backend", r.backend, "cpu, cuda or auto (cuda when a GPU is present)")
-        ->check(CLI::IsMember({"cpu", "cuda", "auto"}))
-        ->capture_default_str();
-    run->add_option("--threads", r.threads, "OpenMP threads for the CPU backend (default: OMP_NUM_THREADS or all cores)");
-    run->add_option("--progress", r.progressSeconds, "Seconds between progress lines")->capture_default_str();
-    run->add_flag("--quiet", r.quiet, "No progress lines");
-
-    ngrid::BenchArgs b;
-    CLI::App* bench = app.add_subcommand("bench", "Reproduce the paper's Table 1 (timings) and Table 2 (memory, accuracy)");
-    bench->add_option("--backend", b.backend, "cpu, cuda or auto")->check(CLI::IsMember({"cpu", "cuda", "auto"}))->capture_default_str();
-    bench->add_option("--sizes", b.sizes, "Particle counts for Table 1 (default 1024 .. 1048576)");
-    bench->add_option("--accuracy-sizes", b.accuracySizes, "Particle counts for Table 2 (default 1024 .. 262144)");
-    bench->add_option("--steps", b.steps, "Timed steps per size (median reported)")->capture_default_str();
-    bench->add_option("--warmup", b.warmup, "Untimed steps before timing")->capture_default_str();
-    bench->add_option("--accuracy-time", b.accuracyTime, "Simulated seconds for the Table 2 comparison")->capture_default_str();
-    bench->add_option("--json", b.json, "JSON output file")->capture_default_str();
-    bench->add_option("--markdown", b.markdown, "Markdown output file (also printed)");
-    bench->add_option("--set", b.sets, "Override a key of the bench scene (repeatable)");
-    bench->add_option("--threads", b.threads, "OpenMP threads for the CPU backend");
-    bench->add_flag("--no-accuracy", b.skipAccuracy, "Skip Table 2");
-    bench->add_flag("--no-timing", b.skipTiming, "Skip Table 1");
-
     try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      rc = app.exit(e);
-      return rc;
+      rc = dispatch(argc, argv, comm, commandLine);
+    } catch (const ngrid::CollectiveError& e) {
+      rc = fail(comm, e, true);
+    } catch (const std::exception& e) {
+      rc = fail(comm, e, false);
     }
-    if (run->parsed()) rc = ngrid::runCommand(r, comm, commandLine);
-    else if (bench->parsed()) rc = ngrid::benchCommand(b, comm, commandLine);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ngrid: error: %s\n", e.what());
     rc = 2;

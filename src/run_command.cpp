@@ -1,4 +1,13 @@
-// ngrid run: set up a scene, step it, write snapshots, progress and summary.json.
+// ngrid run: set up a scene, step it, write snapshots, progress and summary.json, on one rank or
+// on P ranks (one Z slab each; rank 0 prints and writes the summary).
+//
+// The loop: set-up (collective: every rank fails or none), output at step 0, then per step
+// advance() (collective on P ranks), an output every `outputEvery` steps (gather, recall,
+// re-layout when it is low, diagnostics on rank 0, snapshot), the progress line, and the signal
+// check (agreed over ranks). Errors: on one rank every error ends the loop and the summary is
+// still written; on P ranks the same holds for collective errors (CollectiveError, thrown by
+// every rank together), while any other exception reaches main, which prints it and calls
+// MPI_Abort.
 #include <omp.h>
 
 #include <atomic>
@@ -12,6 +21,8 @@
 #include "diagnostics.hpp"
 #include "io/atomic_file.hpp"
 #include "io/snapshot_writer.hpp"
+#include "mpi/collective.hpp"
+#include "mpi/slab_solver.hpp"
 #include "progress.hpp"
 #include "simulation.hpp"
 #include "summary.hpp"
@@ -22,53 +33,83 @@ namespace {
 std::atomic<int> gSignal{0};
 extern "C" void onSignal(int sig) { gSignal.store(sig); }
 
+void addTimes(StageTimes& into, const StageTimes& t) {
+  for (int s = 0; s < kStages; ++s) into.ms[s] += t.ms[s];
+  into.steps += t.steps;
+}
+
+void addCounters(SlabCounters& into, const SlabCounters& c) {
+  into.steps += c.steps;
+  into.haloA.add(c.haloA);
+  into.haloB.add(c.haloB);
+  into.zsort.add(c.zsort);
+}
+
 }  // namespace
 
 int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLine) {
-  if (comm.size > 1)
-    throw std::runtime_error("ngrid run on " + std::to_string(comm.size) +
-                             " ranks: the slab decomposition is not built yet; run on 1 rank");
-  if (a.threads < 0) throw std::runtime_error("--threads must be >= 1, got " + std::to_string(a.threads));
-  if (a.threads > 0) omp_set_num_threads(a.threads);
-
-  std::vector<std::string> sets = a.sets;
-  if (a.steps >= 0) {
+  const bool many = comm.size > 1;
+  Scene scene;
+  collectively(comm, [&] {
+    if (a.threads < 0) throw std::runtime_error("--threads must be >= 1, got " + std::to_string(a.threads));
     if (a.steps == 0) throw std::runtime_error("--steps must be >= 1, got 0");
-    sets.push_back("run.steps=" + std::to_string(a.steps));
-  }
-  Scene scene = a.scene.empty() ? defaultScene(sets) : loadSceneFile(a.scene, sets);
-  io::ensureWritableDir(a.out);
+    if (a.minLayers < 0) throw std::runtime_error("--min-layers must be >= 1, got " + std::to_string(a.minLayers));
+    std::vector<std::string> sets = a.sets;
+    if (a.steps > 0) sets.push_back("run.steps=" + std::to_string(a.steps));
+    scene = a.scene.empty() ? defaultScene(sets) : loadSceneFile(a.scene, sets);
+    if (comm.root()) io::ensureWritableDir(a.out);
+  });
+  if (a.threads > 0) omp_set_num_threads(a.threads);
 
   SimulationOptions opt;
   opt.backend = a.backend;
   opt.neighbors = a.neighbors;
+  opt.comm = comm;
+  opt.transport = a.transport;
+  opt.minLayers = a.minLayers;
   Simulation sim(scene, opt);
+  SlabSolver* slabs = sim.slabSolver();
   const double dt = sim.physics().dt;
   const long total = scene.steps > 0 ? scene.steps : long(std::ceil(scene.endTime / dt - 1e-9));
   const long outputEvery = scene.outputInterval > 0 ? std::max(1L, long(std::llround(scene.outputInterval / dt))) : 0;
 
   std::unique_ptr<io::SnapshotWriter> writer;
-  if (scene.format == "vtk") writer = io::makeVtkWriter(a.out, scene.name, comm);
+  collectively(comm, [&] {
+    if (scene.format == "vtk") writer = io::makeVtkWriter(a.out, scene.name, comm);
+  });
 
-  if (!a.quiet)
+  if (!a.quiet && comm.root()) {
     std::printf("[ngrid] %s: %u particles, %s neighbours on %s, grid %s, dt = %.3g s, %ld steps, output every %ld\n",
                 scene.name.c_str(), sim.particles(), sim.neighbors().c_str(), sim.solver().device().c_str(),
                 dimsString(sim.dims()).c_str(), dt, total, outputEvery);
+    if (many)
+      std::printf("[ngrid] %d ranks, Z slabs of %s, %s halo transport, at least %d layers (a 1-rank run with "
+                  "--min-layers %d gives the same state bit for bit)\n",
+                  comm.size, sim.decomposition().describe().c_str(), slabs->transport().c_str(), sim.minLayers(),
+                  sim.minLayers());
+  }
 
   std::vector<SeriesPoint> series;
   StageTimes times;
+  SlabCounters counters;
   double outputMs = 0, recallMin = 1.0, recallSum = 0;
   int recallCount = 0;
   double lastRecall = -1;
   std::string status = "completed";
   std::string error;
 
+  auto takeTimes = [&] {
+    addTimes(times, sim.solver().takeTimes());
+    if (slabs) addCounters(counters, slabs->takeCounters());
+  };
+  // Collective on P ranks: the state is gathered on rank 0 for recall and diagnostics; each rank
+  // hands its own slab to the (collective) snapshot writer.
   auto output = [&](bool snapshot) {
     const auto t0 = std::chrono::steady_clock::now();
     HostState s = sim.fetch();
     double recall = -1;
     if (sim.isNgrid()) {
-      recall = measureRecall(s, sim.stencil(), sim.params().h, scene.recallSamples).recall;
+      recall = sim.recallOf(s).recall;
       if (recall < scene.recallThreshold && sim.relayout("recall", recall)) {
         s = sim.fetch();
         recall = sim.relayouts().back().recallAfter;
@@ -78,63 +119,87 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
       ++recallCount;
       lastRecall = recall;
     }
-    series.push_back({sim.step(), sim.time(), computeDiagnostics(s, sim.params()), recall});
-    if (snapshot && writer) writer->write(s, {sim.step(), sim.time(), scene.sourceText});
+    if (comm.root()) series.push_back({sim.step(), sim.time(), computeDiagnostics(s, sim.params()), recall});
+    if (snapshot && writer) {
+      const io::SnapshotInfo info{sim.step(), sim.time(), scene.sourceText};
+      if (many) {
+        const HostState mine = sim.fetchLocal();
+        collectively(comm, [&] { writer->write(mine, info); });
+      } else {
+        writer->write(s, info);
+      }
+    }
     outputMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  // The signal as every rank sees it: the first one any rank caught.
+  auto signalled = [&] {
+    const int mine = gSignal.load();
+    return many ? int(maxOverRanks(comm, double(mine))) : mine;
   };
 
   std::signal(SIGTERM, onSignal);
   std::signal(SIGINT, onSignal);
-  Progress progress(total, dt, a.progressSeconds, !a.quiet);
+  Progress progress(total, dt, a.progressSeconds, !a.quiet && comm.root());
   const auto wall0 = std::chrono::steady_clock::now();
+  auto failed = [&](const std::exception& e) {
+    status = "failed";
+    error = e.what();
+  };
   try {
     output(true);
     while (sim.step() < total) {
       sim.advance();
       if (outputEvery > 0 && (sim.step() % outputEvery == 0 || sim.step() == total)) {
-        StageTimes t = sim.solver().takeTimes();
-        for (int s = 0; s < kStages; ++s) times.ms[s] += t.ms[s];
-        times.steps += t.steps;
+        takeTimes();
         output(true);
       }
       progress.update(sim.step(), lastRecall);
-      if (gSignal.load() != 0) {
-        status = gSignal.load() == SIGTERM ? "interrupted by SIGTERM" : "interrupted by SIGINT";
+      if (const int sig = signalled(); sig != 0) {
+        status = sig == SIGTERM ? "interrupted by SIGTERM" : "interrupted by SIGINT";
         output(true);
         break;
       }
     }
     if (outputEvery == 0) output(false);
+  } catch (const CollectiveError& e) {
+    failed(e);
   } catch (const std::exception& e) {
-    status = "failed";
-    error = e.what();
+    if (many) throw;  // not agreed by the other ranks: main aborts them all
+    failed(e);
   }
-  StageTimes t = sim.solver().takeTimes();
-  for (int s = 0; s < kStages; ++s) times.ms[s] += t.ms[s];
-  times.steps += t.steps;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  takeTimes();
+  const double wall = maxOverRanks(comm, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+  // The slowest rank's stage times: the step waits for it.
+  for (int s = 0; s < kStages; ++s) times.ms[s] = maxOverRanks(comm, times.ms[s]);
+  outputMs = maxOverRanks(comm, outputMs);
   progress.update(sim.step(), lastRecall, true);
 
   nlohmann::json j = simulationJson(sim);
-  j["status"] = status;
-  if (!error.empty()) j["error"] = error;
-  j["provenance"] = provenanceJson(commandLine);
-  j["ranks"] = comm.size;
-  j["threads"] = omp_get_max_threads();
-  j["steps"] = sim.step();
-  j["simulated_time_s"] = sim.time();
-  j["wall_time_s"] = wall;
-  j["ms_per_step"] = stageTimesJson(times, outputMs);
-  j["recall"] = {{"min", recallCount ? recallMin : 1.0},
-                 {"mean", recallCount ? recallSum / recallCount : 1.0},
-                 {"measurements", recallCount},
-                 {"samples_per_measurement", scene.recallSamples}};
-  j["series"] = seriesJson(series);
-  if (writer) j["snapshots"] = writer->files();
-  writeJsonFile(a.out + "/summary.json", j);
+  j["distribution"] = distributionJson(sim, counters);
+  if (comm.root()) {
+    j["status"] = status;
+    if (!error.empty()) j["error"] = error;
+    j["provenance"] = provenanceJson(commandLine);
+    j["ranks"] = comm.size;
+    j["threads"] = omp_get_max_threads();
+    j["steps"] = sim.step();
+    j["simulated_time_s"] = sim.time();
+    j["wall_time_s"] = wall;
+    j["ms_per_step"] = stageTimesJson(times, outputMs);
+    j["recall"] = {{"min", recallCount ? recallMin : 1.0},
+                   {"mean", recallCount ? recallSum / recallCount : 1.0},
+                   {"measurements", recallCount},
+                   {"samples_per_measurement", scene.recallSamples}};
+    j["series"] = seriesJson(series);
+    if (writer) j["snapshots"] = writer->files();
+    writeJsonFile(a.out + "/summary.json", j);
+  }
 
-  if (!error.empty()) throw std::runtime_error(error);
-  if (!a.quiet)
+  if (!error.empty()) {
+    if (many) throw CollectiveError(error);
+    throw std::runtime_error(error);
+  }
+  if (!a.quiet && comm.root())
     std::printf("[ngrid] %s after %ld steps in %.1f s (%.3f ms/step); summary in %s/summary.json\n", status.c_str(),
                 sim.step(), wall, times.steps ? (times.ms[0] + times.ms[1] + times.ms[2]) / times.steps : 0.0,
                 a.out.c_str());

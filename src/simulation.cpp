@@ -1,41 +1,106 @@
 #include "simulation.hpp"
 
+#include <climits>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "mpi/slab_solver.hpp"
+#include "mpi/slab_transfer.hpp"
+#include "mpi/transport.hpp"
 #include "relayout.hpp"
+#if NGRID_HAVE_CUDA
+#include "kernels/cuda/cuda_backend.hpp"
+#endif
 
 namespace ngrid {
+namespace {
+
+int visibleGpus() {
+#if NGRID_HAVE_CUDA
+  return cuda::deviceCount();
+#else
+  return 0;
+#endif
+}
+
+}  // namespace
 
 Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
-    : scene_(scene), phys_(derivePhysics(scene)), neighbors_(opt.neighbors.empty() ? scene.neighbors : opt.neighbors) {
-  if (neighbors_ != "ngrid" && neighbors_ != "uniform")
-    throw std::runtime_error("--neighbors must be ngrid or uniform, got \"" + neighbors_ + "\"");
-  const BackendKind kind = resolveBackend(opt.backend);
+    : scene_(scene), phys_(derivePhysics(scene)), neighbors_(opt.neighbors.empty() ? scene.neighbors : opt.neighbors),
+      comm_(opt.comm) {
+  BackendKind kind = BackendKind::Cpu;
+  collectively(comm_, [&] {
+    if (neighbors_ != "ngrid" && neighbors_ != "uniform")
+      throw std::runtime_error("--neighbors must be ngrid or uniform, got \"" + neighbors_ + "\"");
+    if (comm_.size > 1 && neighbors_ != "ngrid")
+      throw std::runtime_error("--neighbors uniform: the exact comparator runs on one rank only, not on " +
+                               std::to_string(comm_.size) + " ranks; run it as a single process");
+    kind = resolveBackend(opt.backend);
+  });
+  stencil_ = buildStencil(scene_.stencil);
+  const bool slabs = isNgrid() && (comm_.size > 1 || opt.slabs);
+  const int rz = std::max(1, scene_.stencil.rz);
+  minLayers_ = opt.minLayers > 0 ? opt.minLayers : (comm_.size > 1 ? comm_.size * rz : 1);
   // Two buffers of the state; the comparator adds its cell arrays, small beside them.
   const std::size_t perParticle = 2 * kBytesPerParticleBuffer + 8;
   const std::size_t maxParticles = availableHostMemory() / (perParticle * 2);
-  HostState s = fillScene(scene_, maxParticles);
-  if (opt.nudgeId >= 0) {
-    if (opt.nudgeId >= (long long)s.nReal) throw std::runtime_error("nudge: no particle with id " + std::to_string(opt.nudgeId));
-    s.posp[opt.nudgeId].x = std::nextafter(s.posp[opt.nudgeId].x, INFINITY);
+  // The scene and its placement are made once, on rank 0: they never depend on the rank count.
+  HostState s;
+  collectively(comm_, [&] {
+    if (!comm_.root()) return;
+    s = fillScene(scene_, maxParticles);
+    if (opt.nudgeId >= 0) {
+      if (opt.nudgeId >= (long long)s.nReal) throw std::runtime_error("nudge: no particle with id " + std::to_string(opt.nudgeId));
+      s.posp[opt.nudgeId].x = std::nextafter(s.posp[opt.nudgeId].x, INFINITY);
+    }
+    if (isNgrid()) {
+      dims_ = chooseGridDims(s, scene_.spacing, minLayers_);
+      placementRounds_ = placeInGrid(s, dims_);
+    }
+  });
+  std::uint32_t nReal = s.nReal;
+  broadcastValue(comm_, nReal);
+  broadcastValue(comm_, dims_);
+  broadcastValue(comm_, placementRounds_);
+  params_ = makeSphParams(scene_, phys_, nReal);
+  if (!slabs) {
+    if (isNgrid()) {
+      solver_ = makeNgridSolver(makeNgridBackend(kind, opt.device), params_, stencil_);
+    } else {
+      s.dims = {int(s.size()), 1, 1};
+      solver_ = makeUniformSolver(makeUniformBackend(kind, opt.device), params_, uniformGridFor(scene_, params_.h));
+    }
+    solver_->load(s);
+    return;
   }
-  params_ = makeSphParams(scene_, phys_, s.nReal);
-  stencil_ = buildStencil(scene_.stencil);
-  if (isNgrid()) {
-    dims_ = chooseGridDims(s, scene_.spacing);
-    placementRounds_ = placeInGrid(s, dims_);
-    solver_ = makeNgridSolver(makeNgridBackend(kind, opt.device), params_, stencil_);
-  } else {
-    s.dims = {int(s.size()), 1, 1};
-    solver_ = makeUniformSolver(makeUniformBackend(kind, opt.device), params_, uniformGridFor(scene_, params_.h));
-  }
-  solver_->load(s);
+  // One GPU per rank, by rank within the node (ranks beyond the node's GPUs share them round robin;
+  // the NCCL transport refuses that).
+  const int localRank = comm_.size > 1 ? comm_.localRank() : 0;
+  collectively(comm_, [&] {
+    const int gpus = kind == BackendKind::Cuda ? visibleGpus() : 0;
+    const int device = comm_.size > 1 && gpus > 0 ? localRank % gpus : opt.device;
+    auto solver = std::make_unique<SlabSolver>(comm_, makeNgridBackend(kind, device),
+                                               makeHaloTransport(opt.transport, comm_, gpus), params_, stencil_,
+                                               opt.interiorChunks);
+    slab_ = solver.get();
+    solver_ = std::move(solver);
+  });
+  distribute(s);
+}
+
+void Simulation::distribute(const HostState& globalOnRoot) {
+  collectively(comm_, [&] { decomp_ = SlabDecomposition(dims_, comm_.size, std::max(1, scene_.stencil.rz)); });
+  const HostState mine = scatterSlabs(comm_, decomp_, globalOnRoot);
+  collectively(comm_, [&] {
+    slab_->setLayout(decomp_);
+    slab_->load(mine);
+  });
 }
 
 std::size_t Simulation::bytesPerParticle() const {
-  return (solver_->deviceBytes() + params_.nReal - 1) / params_.nReal;
+  const double bytes = slab_ ? sumOverRanks(comm_, double(solver_->deviceBytes())) : double(solver_->deviceBytes());
+  return std::size_t((bytes + params_.nReal - 1) / params_.nReal);
 }
 
 void Simulation::advance() {
@@ -45,68 +110,146 @@ void Simulation::advance() {
   if (isNgrid() && scene_.relayoutCheckEvery > 0 && step_ % scene_.relayoutCheckEvery == 0) checkShape();
 }
 
-void Simulation::checkFinite() {
-  const long long bad = solver_->firstBadCell();
-  if (bad < 0) return;
-  HostState s;
-  solver_->fetch(s);
+namespace {
+
+std::string nonFiniteMessage(const HostState& s, long long bad, long step, double time, int checkEvery) {
   std::ostringstream os;
   os.precision(9);
-  os << "the state is not finite at step " << step_ << " (t = " << time() << " s; checked every "
-     << scene_.checkEvery << " steps)";
-  if (bad < (long long)s.size()) {
+  os << "the state is not finite at step " << step << " (t = " << time << " s; checked every " << checkEvery
+     << " steps)";
+  if (bad >= 0 && bad < (long long)s.size()) {
     const Vec4 p = s.posp[bad], v = s.veld[bad];
     os << ": particle id " << s.id[bad] << " has position (" << p.x << ", " << p.y << ", " << p.z << "), velocity ("
        << v.x << ", " << v.y << ", " << v.z << "), density " << v.w << ", pressure " << p.w
        << "; try a smaller physics.dt or a larger physics.viscosity";
   }
-  throw NonFiniteState(os.str());
+  return os.str();
+}
+
+}  // namespace
+
+void Simulation::checkFinite() {
+  if (!slab_) {
+    const long long bad = solver_->firstBadCell();
+    if (bad < 0) return;
+    HostState s;
+    solver_->fetch(s);
+    throw NonFiniteState(nonFiniteMessage(s, bad, step_, time(), scene_.checkEvery));
+  }
+  // The lowest bad global cell; its owner describes it to everyone.
+  const long long local = solver_->firstBadCell();
+  const long long first = (long long)decomp_.firstOwnedCell(comm_.rank);
+  const long long bad = minOverRanks(comm_, local >= 0 ? first + local : LLONG_MAX);
+  if (bad == LLONG_MAX) return;
+  const int owner = decomp_.ownerOfLayer(int(bad / (long long)decomp_.layerCells()));
+  std::string message;
+  if (comm_.rank == owner) message = nonFiniteMessage(fetchLocal(), bad - first, step_, time(), scene_.checkEvery);
+  throw NonFiniteState(broadcastString(comm_, message, owner));
 }
 
 void Simulation::checkShape() {
   const std::size_t cells = dims_.cells();
   const std::size_t stride = std::max<std::size_t>(1, cells / 8192);
-  const std::vector<Vec4> sample = solver_->samplePositions(stride);
-  const GridDims ideal = chooseGridDims(sample, params_.nReal, scene_.spacing);
-  if (gridShapeDrifted(dims_, ideal, scene_.relayoutTolerance)) relayout("shape", -1.0);
+  // The same global cells on any rank count, gathered on rank 0 in global order.
+  const std::vector<Vec4> sample = gatherSamples(comm_, solver_->samplePositions(stride));
+  bool drifted = false;
+  collectively(comm_, [&] {
+    if (!comm_.root()) return;
+    const GridDims ideal = chooseGridDims(sample, params_.nReal, scene_.spacing, minLayers_);
+    drifted = gridShapeDrifted(dims_, ideal, scene_.relayoutTolerance);
+  });
+  broadcastValue(comm_, drifted);
+  if (drifted) relayout("shape", -1.0);
 }
 
 RecallStats Simulation::recall() {
   if (!isNgrid()) return {};
-  HostState s;
-  solver_->fetch(s);
-  return measureRecall(s, stencil_, params_.h, scene_.recallSamples);
+  return recallOf(fetch());
+}
+
+RecallStats Simulation::recallOf(const HostState& fetched) {
+  if (!isNgrid()) return {};
+  if (!slab_) return measureRecall(fetched, stencil_, params_.h, scene_.recallSamples);
+  RecallStats r;
+  collectively(comm_, [&] {
+    if (comm_.root()) r = measureRecall(fetched, stencil_, params_.h, scene_.recallSamples);
+  });
+  broadcastValue(comm_, r);
+  return r;
 }
 
 void Simulation::restore(long step, long nextRelayoutTry, long relayoutBackoff, const HostState& state) {
-  if (state.nReal != params_.nReal)
-    throw std::runtime_error("restart: the checkpoint holds " + std::to_string(state.nReal) + " particles, the scene " +
-                             std::to_string(params_.nReal));
-  if (isNgrid() && state.size() != state.dims.cells())
-    throw std::runtime_error("restart: the checkpoint's grid " + dimsString(state.dims) + " does not match its " +
-                             std::to_string(state.size()) + " cells");
+  collectively(comm_, [&] {
+    if (slab_ && !comm_.root()) return;
+    if (state.nReal != params_.nReal)
+      throw std::runtime_error("restart: the checkpoint holds " + std::to_string(state.nReal) + " particles, the scene " +
+                               std::to_string(params_.nReal));
+    if (isNgrid() && state.size() != state.dims.cells())
+      throw std::runtime_error("restart: the checkpoint's grid " + dimsString(state.dims) + " does not match its " +
+                               std::to_string(state.size()) + " cells");
+  });
   step_ = step;
   nextRelayoutTry_ = nextRelayoutTry;
   relayoutBackoff_ = relayoutBackoff;
-  if (isNgrid()) dims_ = state.dims;
-  solver_->load(state);
+  if (!slab_) {
+    if (isNgrid()) dims_ = state.dims;
+    solver_->load(state);
+    return;
+  }
+  GridDims d = state.dims;
+  broadcastValue(comm_, d);
+  dims_ = d;
+  distribute(state);
 }
 
-HostState Simulation::fetch() {
+HostState Simulation::fetchLocal() {
   HostState s;
   solver_->fetch(s);
   return s;
 }
 
+HostState Simulation::fetch() {
+  if (!slab_) return fetchLocal();
+  return gatherSlabs(comm_, decomp_, fetchLocal());
+}
+
+std::vector<long long> Simulation::activeParticlesPerRank() {
+  const HostState s = fetchLocal();
+  long long n = 0;
+  for (std::size_t c = 0; c < s.size(); ++c) n += s.id[c] < params_.nReal ? 1 : 0;
+  return slab_ ? allGather(comm_, n) : std::vector<long long>{n};
+}
+
 bool Simulation::relayout(const std::string& reason, double recallBefore) {
-  if (!isNgrid() || step_ < nextRelayoutTry_) return false;
-  HostState s;
-  solver_->fetch(s);
-  if (recallBefore < 0) recallBefore = measureRecall(s, stencil_, params_.h, scene_.recallSamples).recall;
-  const GridDims to = chooseGridDims(s, scene_.spacing);
-  RelayoutChoice best = bestRelayout(s, to, stencil_, params_.h, scene_.recallSamples);
-  const bool accepted = best.recall > recallBefore;
-  relayouts_.push_back({step_, dims_, to, recallBefore, best.recall, reason, best.method, accepted});
+  // A refused attempt backs off, except that a recall well under the threshold (by 0.02) always
+  // gets its attempt: the fluid has changed since.
+  const bool urgent = recallBefore >= 0 && recallBefore < scene_.recallThreshold - 0.02;
+  if (!isNgrid() || (step_ < nextRelayoutTry_ && !urgent)) return false;
+  // On several ranks rank 0 decides on the gathered state and tells everyone.
+  HostState s = fetch();
+  struct Decision {
+    GridDims to;
+    double before, after;
+    int accepted;
+  } dec{};
+  std::string method;
+  HostState chosen;
+  collectively(comm_, [&] {
+    if (slab_ && !comm_.root()) return;
+    dec.before = recallBefore >= 0 ? recallBefore : measureRecall(s, stencil_, params_.h, scene_.recallSamples).recall;
+    dec.to = chooseGridDims(s, scene_.spacing, minLayers_);
+    RelayoutChoice best = bestRelayout(s, dec.to, stencil_, params_.h, scene_.recallSamples);
+    dec.after = best.recall;
+    dec.accepted = best.recall > dec.before ? 1 : 0;
+    method = best.method;
+    chosen = std::move(best.state);
+  });
+  if (slab_) {
+    broadcastValue(comm_, dec);
+    method = broadcastString(comm_, method);
+  }
+  const bool accepted = dec.accepted != 0;
+  relayouts_.push_back({step_, dims_, dec.to, dec.before, dec.after, reason, method, accepted});
   if (!accepted) {
     // The grid as it is beats every re-layout: leave it, and wait before trying again, twice as long
     // after each refusal in a row (5, 10, 20, ... checks, at most 160).
@@ -115,8 +258,9 @@ bool Simulation::relayout(const std::string& reason, double recallBefore) {
     return false;
   }
   relayoutBackoff_ = 5;
-  dims_ = to;
-  solver_->load(best.state);
+  dims_ = dec.to;
+  if (slab_) distribute(chosen);
+  else solver_->load(chosen);
   return true;
 }
 

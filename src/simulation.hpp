@@ -82,6 +82,7 @@ class Simulation {
   // Continues from a saved state (a checkpoint): the grid-ordered state, the step it was taken at,
   // and the re-layout schedule (the step before which none is tried, the current back-off). Bit for
   // bit the run that was interrupted.
+  // On several ranks `state` is the global state, read on rank 0 and scattered to the slabs.
   void restore(long step, long nextRelayoutTry, long relayoutBackoff, const HostState& state);
   long nextRelayoutTry() const { return nextRelayoutTry_; }
   long relayoutBackoff() const { return relayoutBackoff_; }
@@ -94,8 +95,6 @@ class Simulation {
   void checkFinite();
   void checkShape();
   void distribute(const HostState& globalOnRoot);  // layout from its dims, scatter, load
-  bool relayoutSlabs(const std::string& reason, double recallBefore);
-
 
   Scene scene_;
   DerivedPhysics phys_;

@@ -2,6 +2,8 @@
 
 #include "build_info.hpp"
 #include "io/atomic_file.hpp"
+#include "mpi/collective.hpp"
+#include "mpi/slab_solver.hpp"
 
 namespace ngrid {
 
@@ -84,6 +86,51 @@ nlohmann::json stageTimesJson(const StageTimes& t, double outputMs) {
           {"integration_note", "integration and walls are fused into the forces kernel; their time is in forces"},
           {"output", outputMs / n},
           {"total", total}};
+}
+
+nlohmann::json distributionJson(Simulation& sim, const SlabCounters& c) {
+  const Comm& comm = sim.comm();
+  SlabSolver* slabs = sim.slabSolver();
+  nlohmann::json layers = nlohmann::json::array();
+  if (slabs)
+    for (int r = 0; r < comm.size; ++r) layers.push_back(sim.decomposition().owned(r));
+  else if (sim.isNgrid())
+    layers.push_back(sim.dims().nz);
+  const std::vector<long long> active = sim.activeParticlesPerRank();
+  // Per step and rank, then the mean and the largest over ranks.
+  const double steps = c.steps > 0 ? double(c.steps) : 1.0;
+  auto spread = [&](double mine) {
+    return nlohmann::json{{"mean", sumOverRanks(comm, mine) / comm.size}, {"max", maxOverRanks(comm, mine)}};
+  };
+  const double haloBytes = slabs ? double(slabs->haloBytesPerStep()) : 0.0;
+  const double exchangeMs = (c.haloA.blockedMs + c.haloB.blockedMs) / steps;
+  const double hiddenMs = (c.haloA.hiddenMs + c.haloB.hiddenMs) / steps;
+  const double zsortBytes = c.zsort.bytesSent / steps;
+  const double zsortMs = c.zsort.ms / steps;
+  const double rounds = double(c.zsort.rounds), sorts = double(c.zsort.sorts);
+  nlohmann::json j = {
+      {"ranks", comm.size},
+      {"transport", slabs ? slabs->transport() : "none"},
+      {"min_layers", sim.minLayers()},
+      {"halo_layers", slabs ? sim.decomposition().halo() : 0},
+      {"layers_per_rank", layers},
+      {"active_particles_per_rank", active},
+      {"halo",
+       {{"exchanges_per_step", slabs ? 2 : 0},
+        {"note", "before density: positions (16 B a cell); before forces: positions, pressures, velocities, "
+                 "densities (32 B); rz layers to each neighbour"},
+        {"bytes_per_step", sumOverRanks(comm, haloBytes)},
+        {"bytes_per_step_per_rank", spread(haloBytes)},
+        {"exchange_ms_per_step", spread(exchangeMs)},
+        {"hidden_ms_per_step", spread(hiddenMs)},
+        {"exchange_note", "exchange: time a rank spent packing, posting, waiting for and unpacking halo layers; "
+                          "hidden: time the messages were in flight while the rank computed interior layers"}}},
+      {"zsort",
+       {{"rounds_max", int(maxOverRanks(comm, double(c.zsort.maxRounds)))},
+        {"rounds_mean", sorts > 0 ? rounds / sorts : 0.0},
+        {"bytes_per_step", sumOverRanks(comm, zsortBytes)},
+        {"ms_per_step", spread(zsortMs)}}}};
+  return j;
 }
 
 void writeJsonFile(const std::string& path, const nlohmann::json& j) {

@@ -21,6 +21,12 @@ nlohmann::json seriesJson(const std::vector<SeriesPoint>& series);
 nlohmann::json simulationJson(Simulation& sim);
 nlohmann::json stageTimesJson(const StageTimes& t, double outputMs);
 
+struct SlabCounters;
+// The distribution over ranks: layers and active particles per rank, the halo traffic and time per
+// step, the cross-rank Z sort's rounds. Collective on several ranks (the result is complete on rank
+// 0); `counters` are this rank's, summed over the run.
+nlohmann::json distributionJson(Simulation& sim, const SlabCounters& counters);
+
 // Writes `j` to path atomically (temporary name, then rename).
 void writeJsonFile(const std::string& path, const nlohmann::json& j);
 

@@ -39,3 +39,25 @@ if(NGRID_HAVE_VTK)
   vtk_module_autoinit(TARGETS ngrid_io_vtk_tests MODULES VTK::IOXML)
   gtest_discover_tests(ngrid_io_vtk_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
 endif()
+
+# ---- MPI: Z slabs over ranks (issue 4): one executable, run at 1, 2 and 3 ranks; the tests size
+# their data from MPI_Comm_size. OMP_NUM_THREADS=1 so that ranks on 2 cores do not thrash.
+add_executable(ngrid_mpi_tests
+  test_mpi_decomposition.cpp
+  test_mpi_halo.cpp
+  test_mpi_zsort.cpp
+  test_mpi_invariance.cpp
+  test_mpi_run.cpp
+  mpi_test_main.cpp)
+target_link_libraries(ngrid_mpi_tests PRIVATE ngrid_core GTest::gtest)
+target_compile_definitions(ngrid_mpi_tests PRIVATE NGRID_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}")
+if(MPIEXEC_EXECUTABLE)
+  foreach(ranks 1 2 3)
+    add_test(NAME ngrid_mpi_tests_${ranks}ranks
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:ngrid_mpi_tests> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(ngrid_mpi_tests_${ranks}ranks PROPERTIES
+      LABELS mpi TIMEOUT 300 PROCESSORS ${ranks}
+      ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
+endif()

@@ -1,0 +1,61 @@
+#include "collective.hpp"
+
+namespace ngrid {
+
+bool anyRank(const Comm& comm, bool mine) {
+  if (comm.size == 1) return mine;
+  int v = mine ? 1 : 0, out = 0;
+  MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_MAX, comm.comm);
+  return out != 0;
+}
+
+std::string broadcastString(const Comm& comm, const std::string& s, int root) {
+  if (comm.size == 1) return s;
+  long long n = (long long)s.size();
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, root, comm.comm);
+  std::string out = comm.rank == root ? s : std::string(std::size_t(n), '\0');
+  if (n > 0) MPI_Bcast(out.data(), int(n), MPI_CHAR, root, comm.comm);
+  return out;
+}
+
+double maxOverRanks(const Comm& comm, double v) {
+  if (comm.size == 1) return v;
+  double out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm.comm);
+  return out;
+}
+
+double sumOverRanks(const Comm& comm, double v) {
+  if (comm.size == 1) return v;
+  double out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm.comm);
+  return out;
+}
+
+long long minOverRanks(const Comm& comm, long long v) {
+  if (comm.size == 1) return v;
+  long long out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_LONG_LONG, MPI_MIN, comm.comm);
+  return out;
+}
+
+std::vector<long long> allGather(const Comm& comm, long long v) {
+  std::vector<long long> out(std::size_t(comm.size), v);
+  if (comm.size > 1) MPI_Allgather(&v, 1, MPI_LONG_LONG, out.data(), 1, MPI_LONG_LONG, comm.comm);
+  return out;
+}
+
+namespace detail {
+
+void settleCollective(const Comm& comm, bool failed, const std::string& message) {
+  if (comm.size == 1) return;
+  // The lowest failing rank speaks for all.
+  int mine = failed ? comm.rank : comm.size, first = comm.size;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm.comm);
+  if (first == comm.size) return;
+  const std::string m = broadcastString(comm, message, first);
+  throw CollectiveError(first == 0 ? m : "rank " + std::to_string(first) + ": " + m);
+}
+
+}  // namespace detail
+}  // namespace ngrid

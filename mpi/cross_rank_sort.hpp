@@ -1,0 +1,73 @@
+// The Z pass across ranks. Each rank has sorted its pillars over its owned layers; a global pillar
+// is then sorted exactly when, at every slab boundary, the lower rank's top element precedes the
+// upper rank's bottom element in (z, id) order. One round:
+//
+//   check   every rank sends the (z, id) keys of its bottom and top owned layers to its neighbours;
+//           both sides of a boundary see the same two layers, so they agree whether it is out of
+//           order; an MPI_Allreduce tells every rank whether any boundary is.
+//   merge   odd-even transposition of boundary windows, boundaries (2q, 2q + 1) first, then
+//           (2q + 1, 2q + 2): the two ranks swap their rz boundary layers (whole particles), each
+//           lays the other's layers into its halo, sorts every pillar over the 2 rz window, keeps
+//           its half and re-sorts its owned pillars. The order is unique, so both keep
+//           complementary halves: no particle is lost or duplicated.
+//
+// Rounds repeat until the check finds every boundary in order (normally after one round of merges,
+// none when nothing crossed). Each merge strictly reduces the out-of-order pairs, so it ends; a cap
+// turns a bug into an error instead of a hang.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "comm.hpp"
+#include "slab_decomposition.hpp"
+#include "src/backend.hpp"
+#include "transport.hpp"
+
+namespace ngrid {
+
+struct ZSortCounters {
+  long long sorts = 0;        // calls (steps)
+  long long rounds = 0;       // merge rounds over all calls
+  int maxRounds = 0;          // in one call
+  double bytesSent = 0;       // by this rank: checks and merges
+  double ms = 0;              // time in the cross-rank part (after the local pillar sort)
+  void add(const ZSortCounters& o);
+};
+
+class CrossRankZSort {
+ public:
+  CrossRankZSort(const Comm& comm, const SlabDecomposition& d, HaloTransport& t, int maxRounds);
+  CrossRankZSort(const CrossRankZSort&) = delete;
+  CrossRankZSort& operator=(const CrossRankZSort&) = delete;
+
+  // Buffer A's owned pillars must be sorted locally. Collective; returns the merge rounds taken.
+  int sort(NgridBackend& b);
+  ZSortCounters takeCounters();
+
+ private:
+  struct Key {
+    float z;
+    std::uint32_t id;
+  };
+  struct Side {
+    bool present = false;
+    int peer = -1;
+    std::vector<Key> mine, theirs;  // one layer of keys
+    HostState send, recv;           // rz layers of particles
+    int checkChannel = -1, mergeChannel = -1;
+    bool outOfOrder = false;
+  };
+  void packKeys(NgridBackend& b, int layer, std::vector<Key>& out);
+  void merge(NgridBackend& b, bool above);
+
+  Comm comm_;
+  HaloTransport& t_;
+  int rz_, own0_, own1_, maxRounds_;
+  std::size_t layer_;
+  Side below_, above_;
+  int checkChannel_ = -1;
+  HostState scratch_;
+  ZSortCounters counters_;
+};
+
+}  // namespace ngrid

@@ -1,0 +1,147 @@
+#include "slab_solver.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include "slab_transfer.hpp"
+
+namespace ngrid {
+
+SlabSolver::SlabSolver(const Comm& comm, std::unique_ptr<NgridBackend> b, std::unique_ptr<HaloTransport> t,
+                       const SphParams& p, const std::vector<CellOffset>& stencil, int interiorChunks)
+    : comm_(comm), b_(std::move(b)), t_(std::move(t)), chunks_(std::max(1, interiorChunks)) {
+  rz_ = 0;
+  for (const CellOffset& o : stencil) rz_ = std::max(rz_, std::abs(o.dk));
+  b_->setParams(p, stencil);
+}
+
+void SlabSolver::setLayout(const SlabDecomposition& d) {
+  if (d.ranks() != comm_.size) throw std::logic_error("slab solver: the decomposition is for another rank count");
+  if (d.halo() < rz_)
+    throw std::logic_error("slab solver: halo " + std::to_string(d.halo()) + " is shallower than the stencil's rz " +
+                           std::to_string(rz_));
+  // The old channels point into the old plan's buffers: they go with it.
+  zsort_.reset();
+  halo_.reset();
+  t_->reset();
+  d_ = d;
+  halo_ = std::make_unique<HaloExchange>(comm_, d_, *t_);
+  // A particle crosses at most a few boundaries per step; far more rounds than ranks means a bug.
+  zsort_ = std::make_unique<CrossRankZSort>(comm_, d_, *t_, 4 * comm_.size + 16);
+}
+
+void SlabSolver::load(const HostState& owned) {
+  if (!halo_) throw std::logic_error("slab solver: load before setLayout");
+  const GridDims od = d_.ownedDims(comm_.rank), ld = d_.localDims(comm_.rank);
+  if (owned.size() != od.cells()) throw std::logic_error("slab solver: the slab does not match the layout");
+  // Halo layers start as fillers; every read of them follows an exchange.
+  const float inf = std::numeric_limits<float>::infinity();
+  HostState s;
+  s.dims = ld;
+  s.nReal = owned.nReal;
+  s.posp.assign(ld.cells(), Vec4{inf, inf, inf, 0.0f});
+  s.veld.assign(ld.cells(), Vec4{0.0f, 0.0f, 0.0f, 0.0f});
+  s.id.assign(ld.cells(), std::numeric_limits<std::uint32_t>::max());
+  const std::size_t off = d_.layerCells() * std::size_t(halo_->ownBegin());
+  std::copy(owned.posp.begin(), owned.posp.end(), s.posp.begin() + off);
+  std::copy(owned.veld.begin(), owned.veld.end(), s.veld.begin() + off);
+  std::copy(owned.id.begin(), owned.id.end(), s.id.begin() + off);
+  b_->load(s);
+  nReal_ = owned.nReal;
+}
+
+void SlabSolver::fetch(HostState& owned) {
+  const int k0 = halo_->ownBegin(), nk = halo_->ownEnd() - k0;
+  b_->getLayers(Buffer::A, k0, nk, owned);
+  owned.dims = d_.ownedDims(comm_.rank);
+  owned.nReal = nReal_;
+}
+
+template <class Compute>
+void SlabSolver::gatherWithHalo(Buffer buf, HaloFields f, Compute&& compute, HaloCounters& into) {
+  HaloExchange& h = *halo_;
+  h.begin(*b_, buf, f);
+  const int i0 = h.interiorBegin(), i1 = h.interiorEnd();
+  if (i1 > i0) {
+    const int n = i1 - i0, per = std::max(1, (n + chunks_ - 1) / chunks_);
+    for (int k = i0; k < i1; k += per) {
+      compute(k, std::min(i1, k + per));
+      h.poll();
+    }
+  }
+  h.end(*b_);
+  if (i1 > i0) {
+    if (h.ownBegin() < i0) compute(h.ownBegin(), i0);
+    if (i1 < h.ownEnd()) compute(i1, h.ownEnd());
+  } else {
+    compute(h.ownBegin(), h.ownEnd());
+  }
+  into.add(h.takeCounters());
+}
+
+void SlabSolver::step() {
+  maintain();
+  simulate();
+}
+
+void SlabSolver::maintain() {
+  const int o0 = halo_->ownBegin(), o1 = halo_->ownEnd();
+  b_->stageBegin(kMaintain);
+  b_->sortLines(0, o0, o1);
+  b_->sortLines(1, o0, o1);
+  b_->sortLines(2, o0, o1);
+  zsort_->sort(*b_);
+  b_->stageEnd(kMaintain);
+}
+
+void SlabSolver::simulate() {
+  b_->stageBegin(kDensity);
+  gatherWithHalo(Buffer::A, HaloFields::Positions, [&](int k0, int k1) { b_->density(k0, k1); }, haloA_);
+  b_->stageEnd(kDensity);
+  b_->stageBegin(kForces);
+  gatherWithHalo(Buffer::B, HaloFields::PositionsVelocities, [&](int k0, int k1) { b_->forces(k0, k1); }, haloB_);
+  b_->stageEnd(kForces);
+  ++steps_;
+}
+
+long long SlabSolver::firstBadCell() {
+  const long long bad = b_->firstBadCell();
+  if (bad < 0) return -1;
+  return bad - (long long)(d_.layerCells() * std::size_t(halo_->ownBegin()));
+}
+
+std::vector<Vec4> SlabSolver::samplePositions(std::size_t stride) {
+  if (stride == 0) throw std::invalid_argument("samplePositions: stride must be >= 1");
+  const std::size_t first = d_.firstOwnedCell(comm_.rank), n = d_.ownedDims(comm_.rank).cells();
+  const std::size_t layer = d_.layerCells(), base = layer * std::size_t(halo_->ownBegin());
+  std::vector<Vec4> out;
+  // Copy only the layers that hold a sample (every layer when the stride is under a layer).
+  int have = -1;
+  for (std::size_t c = strideOffset(first, stride); c < n; c += stride) {
+    const int k = int((base + c) / layer);
+    if (k != have) {
+      b_->getLayers(Buffer::A, k, 1, scratch_);
+      have = k;
+    }
+    out.push_back(scratch_.posp[(base + c) % layer]);
+  }
+  return out;
+}
+
+std::size_t SlabSolver::haloBytesPerStep() const {
+  return halo_->bytesPerExchange(HaloFields::Positions) + halo_->bytesPerExchange(HaloFields::PositionsVelocities);
+}
+
+SlabCounters SlabSolver::takeCounters() {
+  SlabCounters c;
+  c.steps = steps_;
+  c.haloA = haloA_;
+  c.haloB = haloB_;
+  c.zsort = zsort_->takeCounters();
+  steps_ = 0;
+  haloA_ = haloB_ = {};
+  return c;
+}
+
+}  // namespace ngrid

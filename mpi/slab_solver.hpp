@@ -1,0 +1,77 @@
+// The neighbourhood grid over P ranks, one Z slab each, on any NgridBackend. One step:
+//
+//   maintain   X rows and Y columns over the owned layers (a layer lives on one rank), Z pillars
+//              over the owned layers, then the cross-rank Z pass (CrossRankZSort)
+//   density    halo A (positions): pack, start, interior layers in chunks while the messages fly,
+//              finish, boundary layers; A -> B
+//   forces     halo B (positions, pressures, velocities, densities), the same pipeline; B -> A
+//
+// Every owned cell goes through the same gather function as on one rank, over the same stencil
+// in the same order, with its halo layers equal to the neighbours' owned layers: the state is bit
+// for bit the one-rank state. load and fetch take and give the owned layers only.
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "cross_rank_sort.hpp"
+#include "halo_exchange.hpp"
+#include "slab_decomposition.hpp"
+#include "src/solver.hpp"
+#include "transport.hpp"
+
+namespace ngrid {
+
+struct SlabCounters {
+  long long steps = 0;
+  HaloCounters haloA, haloB;  // before density, before forces
+  ZSortCounters zsort;
+};
+
+class SlabSolver final : public Solver {
+ public:
+  SlabSolver(const Comm& comm, std::unique_ptr<NgridBackend> b, std::unique_ptr<HaloTransport> t, const SphParams& p,
+             const std::vector<CellOffset>& stencil, int interiorChunks = 4);
+
+  // A new layout: the plan (halo exchange, cross-rank sort) is rebuilt; load must follow.
+  void setLayout(const SlabDecomposition& d);
+  const SlabDecomposition& layout() const { return d_; }
+
+  std::string method() const override { return "ngrid"; }
+  std::string device() const override { return b_->device(); }
+  void load(const HostState& owned) override;   // dims = layout().ownedDims(rank)
+  void fetch(HostState& owned) override;        // the owned layers of A
+  void step() override;  // maintain(), then simulate()
+  void maintain();       // the three passes, Z across ranks: every global line sorted
+  void simulate();       // density and forces, each after its halo exchange
+  long long firstBadCell() override;            // index into the owned layers, or -1
+  StageTimes takeTimes() override { return b_->takeTimes(); }
+  std::size_t deviceBytes() const override { return b_->deviceBytes(); }
+  // Positions of the owned cells whose global index is a multiple of stride, in global order.
+  std::vector<Vec4> samplePositions(std::size_t stride) override;
+
+  SlabCounters takeCounters();
+  std::string transport() const { return t_->name(); }
+  std::size_t haloBytesPerStep() const;  // sent by this rank, both exchanges
+  NgridBackend& backend() { return *b_; }
+  HaloExchange& halo() { return *halo_; }
+  CrossRankZSort& zsort() { return *zsort_; }
+
+ private:
+  template <class Compute>
+  void gatherWithHalo(Buffer buf, HaloFields f, Compute&& compute, HaloCounters& into);
+
+  Comm comm_;
+  std::unique_ptr<NgridBackend> b_;
+  std::unique_ptr<HaloTransport> t_;
+  int chunks_;
+  int rz_;
+  SlabDecomposition d_;
+  std::unique_ptr<HaloExchange> halo_;
+  std::unique_ptr<CrossRankZSort> zsort_;
+  std::uint32_t nReal_ = 0;
+  long long steps_ = 0;
+  HaloCounters haloA_, haloB_;
+  HostState scratch_;
+};
+
+}  // namespace ngrid

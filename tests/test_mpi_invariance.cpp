@@ -1,0 +1,152 @@
+// Decomposition invariance: a run on P ranks (the rank count of this test process) gives the state
+// of the same run on one rank, bit for bit, through re-layouts, shape checks and recall measures.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "mpi/slab_solver.hpp"
+#include "src/scene.hpp"
+#include "src/simulation.hpp"
+#include "test_mpi_util.hpp"
+
+using namespace ngrid;
+
+namespace {
+
+// The default dam break, coarser: 12 x 10 x 20 particles, 2,400 in all.
+Scene smallDefaultDam(std::vector<std::string> sets = {}) {
+  sets.push_back("physics.spacing=0.025");
+  return defaultScene(sets);
+}
+
+// Layers enough for 3 ranks, whatever this run's rank count: the reference and every rank count
+// then lay the same grids.
+constexpr int kMinLayers = 12;
+
+}  // namespace
+
+TEST(MpiInvariance, DamBreakOnPRanksEqualsOneRankBitForBit) {
+  const Comm c = test::world();
+  const Scene sc = smallDefaultDam({"grid.relayout_check_every=5"});
+  const long steps = 300;
+  HostState distributed;
+  std::vector<RelayoutRecord> relayouts;
+  {
+    Simulation sim(sc, test::distributedOptions(c, kMinLayers));
+    ASSERT_NE(sim.slabSolver(), nullptr);
+    for (long i = 0; i < steps; ++i) sim.advance();
+    distributed = sim.fetch();
+    relayouts = sim.relayouts();
+  }
+  if (!c.root()) return;
+  Simulation ref(sc, test::referenceOptions(kMinLayers));
+  for (long i = 0; i < steps; ++i) ref.advance();
+  EXPECT_TRUE(test::sameState(distributed, ref.fetch()));
+  // The shape checks ran (and decided alike) on both.
+  ASSERT_EQ(relayouts.size(), ref.relayouts().size());
+  for (std::size_t i = 0; i < relayouts.size(); ++i) {
+    EXPECT_EQ(relayouts[i].step, ref.relayouts()[i].step);
+    EXPECT_EQ(relayouts[i].accepted, ref.relayouts()[i].accepted);
+    EXPECT_EQ(relayouts[i].recallAfter, ref.relayouts()[i].recallAfter);
+  }
+}
+
+TEST(MpiInvariance, ACollectiveRelayoutKeepsTheRunBitIdentical) {
+  const Comm c = test::world();
+  const Scene sc = smallDefaultDam({"grid.relayout_check_every=0"});
+  // Step 160: a re-layout forced through (recall before 0: the best candidate always wins), new
+  // dimensions, the layers dealt to the ranks again; then recall measured collectively.
+  auto run = [&](Simulation& sim, std::vector<HostState>* marks) {
+    for (int i = 0; i < 160; ++i) sim.advance();
+    if (marks) marks->push_back(sim.fetch());
+    EXPECT_TRUE(sim.relayout("test", 0.0));
+    if (marks) marks->push_back(sim.fetch());
+    for (int i = 0; i < 40; ++i) sim.advance();
+    const RecallStats r = sim.recall();
+    EXPECT_GT(r.recall, 0.9);
+    if (marks) marks->push_back(sim.fetch());
+    return r;
+  };
+  std::vector<HostState> marks;
+  Simulation sim(sc, test::distributedOptions(c, kMinLayers));
+  const GridDims before = sim.dims();
+  const RecallStats r = run(sim, &marks);
+  EXPECT_NE(sim.dims(), before);
+  EXPECT_GE(sim.dims().nz, kMinLayers);
+  EXPECT_EQ(sim.decomposition().global(), sim.dims());
+  // Every rank holds its share of the new grid, and the shares add up.
+  const std::vector<long long> active = sim.activeParticlesPerRank();
+  long long sum = 0;
+  for (long long n : active) sum += n;
+  EXPECT_EQ(sum, (long long)sim.particles());
+  if (!c.root()) return;
+  Simulation ref(sc, test::referenceOptions(kMinLayers));
+  std::vector<HostState> refMarks;
+  const RecallStats rr = run(ref, &refMarks);
+  ASSERT_EQ(marks.size(), refMarks.size());
+  for (std::size_t i = 0; i < marks.size(); ++i) EXPECT_TRUE(test::sameState(marks[i], refMarks[i])) << "mark " << i;
+  EXPECT_EQ(r.found, rr.found);
+  EXPECT_EQ(r.truth, rr.truth);
+  EXPECT_EQ(sim.relayouts().back().method, ref.relayouts().back().method);
+}
+
+TEST(MpiInvariance, AStirredFluidWhoseParticlesCrossSlabsStaysBitIdentical) {
+  // Positions jittered in z and velocities stirred (as in the Z-sort test): particles overtake each
+  // other across slab boundaries every few steps, so the merges run; the state goes in by restore().
+  const Comm c = test::world();
+  const Scene sc = smallDefaultDam({"grid.relayout_check_every=0"});
+  HostState stirred;
+  auto stir = [&](Simulation& sim) {
+    HostState g = sim.fetch();
+    if (sim.comm().root()) {
+      std::mt19937 rng(11);
+      std::uniform_real_distribution<float> jitter(-0.3f, 0.3f), v(-2.0f, 2.0f);
+      for (std::size_t i = 0; i < g.size(); ++i)
+        if (g.id[i] < g.nReal) {
+          g.posp[i].z += jitter(rng) * float(sc.spacing);
+          g.veld[i].x += v(rng);
+          g.veld[i].y += v(rng);
+          g.veld[i].z += v(rng);
+        }
+    }
+    sim.restore(0, 0, 5, g);
+  };
+  const int steps = 80;
+  Simulation sim(sc, test::distributedOptions(c, kMinLayers));
+  stir(sim);
+  for (int i = 0; i < steps; ++i) sim.advance();
+  const HostState distributed = sim.fetch();
+  const long long rounds = sim.slabSolver()->takeCounters().zsort.rounds;
+  if (c.size > 1) EXPECT_GT(rounds, 0);
+  if (!c.root()) return;
+  Simulation ref(sc, test::referenceOptions(kMinLayers));
+  stir(ref);
+  for (int i = 0; i < steps; ++i) ref.advance();
+  EXPECT_TRUE(test::sameState(distributed, ref.fetch()));
+}
+
+TEST(MpiInvariance, SlabSolverOnOneRankEqualsTheSingleRankSolver) {
+  // On this process alone: the slab machinery at P = 1 (no neighbours) is the plain solver.
+  const Scene sc = smallDefaultDam();
+  SimulationOptions slabs = test::referenceOptions(0);
+  slabs.slabs = true;
+  Simulation a(sc, slabs), b(sc, test::referenceOptions(0));
+  ASSERT_NE(a.slabSolver(), nullptr);
+  ASSERT_EQ(b.slabSolver(), nullptr);
+  for (int i = 0; i < 30; ++i) {
+    a.advance();
+    b.advance();
+  }
+  EXPECT_TRUE(test::sameState(a.fetch(), b.fetch()));
+}
+
+TEST(MpiInvariance, TheDefaultLayerFloorIsRanksTimesRz) {
+  const Comm c = test::world();
+  SimulationOptions o;
+  o.backend = "cpu";
+  o.comm = c;
+  Simulation sim(smallDefaultDam(), o);
+  EXPECT_EQ(sim.minLayers(), c.size > 1 ? c.size * 4 : 1);
+  EXPECT_EQ(sim.slabSolver() != nullptr, c.size > 1);
+}

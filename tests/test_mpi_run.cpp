@@ -1,0 +1,73 @@
+// `ngrid run` on P ranks: rank 0 writes summary.json with the distribution's numbers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "mpi/collective.hpp"
+#include "src/commands.hpp"
+#include "test_mpi_util.hpp"
+
+using namespace ngrid;
+
+namespace {
+
+std::string sharedTempDir(const Comm& c, const std::string& name) {
+  const std::string d = (std::filesystem::temp_directory_path() / ("ngrid_mpi_test_" + name + "_" +
+                                                                   std::to_string(c.size)))
+                            .string();
+  if (c.root()) std::filesystem::remove_all(d);
+  MPI_Barrier(c.comm);
+  return d;
+}
+
+}  // namespace
+
+TEST(MpiRun, RunCommandWritesTheDistributionToTheSummary) {
+  const Comm c = test::world();
+  RunArgs a;
+  a.out = sharedTempDir(c, "run");
+  a.backend = "cpu";
+  a.quiet = true;
+  a.steps = 20;
+  a.sets = {"physics.spacing=0.025", "run.output_interval=0.002"};
+  ASSERT_EQ(runCommand(a, c, "ngrid run --steps 20"), 0);
+  if (!c.root()) return;
+  std::ifstream in(a.out + "/summary.json");
+  ASSERT_TRUE(in.good());
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["status"], "completed");
+  EXPECT_EQ(j["ranks"], c.size);
+  const auto& d = j["distribution"];
+  EXPECT_EQ(d["transport"], c.size > 1 ? "mpi" : "none");
+  EXPECT_EQ(d["active_particles_per_rank"].size(), std::size_t(c.size));
+  long long sum = 0;
+  for (const auto& n : d["active_particles_per_rank"]) sum += n.get<long long>();
+  EXPECT_EQ(sum, j["particles"].get<long long>());
+  EXPECT_EQ(d["layers_per_rank"].size(), std::size_t(c.size));
+  const double perSide = 12.0 * 10 * 4;  // NX NY rz
+  EXPECT_EQ(d["halo"]["bytes_per_step"].get<double>(), c.size > 1 ? 2.0 * (c.size - 1) * perSide * 48 : 0.0);
+  for (const char* k : {"exchange_ms_per_step", "hidden_ms_per_step", "bytes_per_step_per_rank"}) {
+    EXPECT_TRUE(d["halo"].contains(k)) << k;
+    EXPECT_GE(d["halo"][k]["max"].get<double>(), d["halo"][k]["mean"].get<double>()) << k;
+  }
+  EXPECT_GE(d["zsort"]["rounds_max"].get<int>(), 0);
+  EXPECT_GE(d["zsort"]["rounds_mean"].get<double>(), 0.0);
+  EXPECT_GE(j["series"].size(), 2u);
+  EXPECT_FALSE(j["snapshots"].empty());
+  for (const auto& f : j["snapshots"]) EXPECT_TRUE(std::filesystem::exists(a.out + "/" + f.get<std::string>())) << f;
+}
+
+TEST(MpiRun, TheComparatorOnSeveralRanksFailsCleanlyOnEveryRank) {
+  const Comm c = test::world();
+  if (c.size < 2) GTEST_SKIP() << "needs 2 or more ranks";
+  RunArgs a;
+  a.out = sharedTempDir(c, "uniform");
+  a.backend = "cpu";
+  a.quiet = true;
+  a.steps = 2;
+  a.neighbors = "uniform";
+  a.sets = {"physics.spacing=0.025"};
+  EXPECT_THROW(runCommand(a, c, "ngrid run --neighbors uniform"), CollectiveError);
+}
