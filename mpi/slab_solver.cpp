@@ -9,8 +9,9 @@
 namespace ngrid {
 
 SlabSolver::SlabSolver(const Comm& comm, std::unique_ptr<NgridBackend> b, std::unique_ptr<HaloTransport> t,
-                       const SphParams& p, const std::vector<CellOffset>& stencil, int interiorChunks)
-    : comm_(comm), b_(std::move(b)), t_(std::move(t)), chunks_(std::max(1, interiorChunks)) {
+                       const SphParams& p, const std::vector<CellOffset>& stencil, int interiorChunks,
+                       bool overlap)
+    : comm_(comm), b_(std::move(b)), t_(std::move(t)), chunks_(std::max(1, interiorChunks)), overlap_(overlap) {
   rz_ = 0;
   for (const CellOffset& o : stencil) rz_ = std::max(rz_, std::abs(o.dk));
   b_->setParams(p, stencil);
@@ -61,6 +62,12 @@ void SlabSolver::fetch(HostState& owned) {
 template <class Compute>
 void SlabSolver::gatherWithHalo(Buffer buf, HaloFields f, Compute&& compute, HaloCounters& into) {
   HaloExchange& h = *halo_;
+  if (!overlap_) {
+    h.exchange(*b_, buf, f);
+    compute(h.ownBegin(), h.ownEnd());
+    into.add(h.takeCounters());
+    return;
+  }
   h.begin(*b_, buf, f);
   const int i0 = h.interiorBegin(), i1 = h.interiorEnd();
   if (i1 > i0) {

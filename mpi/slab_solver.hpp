@@ -30,7 +30,7 @@ struct SlabCounters {
 class SlabSolver final : public Solver {
  public:
   SlabSolver(const Comm& comm, std::unique_ptr<NgridBackend> b, std::unique_ptr<HaloTransport> t, const SphParams& p,
-             const std::vector<CellOffset>& stencil, int interiorChunks = 4);
+             const std::vector<CellOffset>& stencil, int interiorChunks = 4, bool overlap = true);
 
   // A new layout: the plan (halo exchange, cross-rank sort) is rebuilt; load must follow.
   void setLayout(const SlabDecomposition& d);
@@ -64,6 +64,7 @@ class SlabSolver final : public Solver {
   std::unique_ptr<NgridBackend> b_;
   std::unique_ptr<HaloTransport> t_;
   int chunks_;
+  bool overlap_;
   int rz_;
   SlabDecomposition d_;
   std::unique_ptr<HaloExchange> halo_;

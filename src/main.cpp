@@ -57,6 +57,9 @@ int dispatch(int argc, char** argv, const ngrid::Comm& comm, const std::string& 
                   "Floor on the grid's NZ at start and at every re-layout (default: 1 on one rank, ranks x "
                   "stencil.rz on several, so that each Z slab keeps rz layers). Runs with the same floor give "
                   "the same state bit for bit on any number of ranks");
+  run->add_flag("--no-overlap", r.noOverlap,
+                "Several ranks: finish each halo exchange before computing any layer (to measure what the "
+                "overlap with interior layers hides)");
 
   ngrid::BenchArgs b;
   CLI::App* bench = app.add_subcommand("bench", "Reproduce the paper's Table 1 (timings) and Table 2 (memory, accuracy)");

@@ -67,6 +67,7 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
   opt.comm = comm;
   opt.transport = a.transport;
   opt.minLayers = a.minLayers;
+  opt.overlap = !a.noOverlap;
   Simulation sim(scene, opt);
   SlabSolver* slabs = sim.slabSolver();
   const double dt = sim.physics().dt;

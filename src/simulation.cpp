@@ -82,7 +82,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     const int device = comm_.size > 1 && gpus > 0 ? localRank % gpus : opt.device;
     auto solver = std::make_unique<SlabSolver>(comm_, makeNgridBackend(kind, device),
                                                makeHaloTransport(opt.transport, comm_, gpus), params_, stencil_,
-                                               opt.interiorChunks);
+                                               opt.interiorChunks, opt.overlap);
     slab_ = solver.get();
     solver_ = std::move(solver);
   });

@@ -42,6 +42,7 @@ struct SimulationOptions {
   int minLayers = 0;
   bool slabs = false;
   int interiorChunks = 4;          // chunks of interior layers between polls of the halo messages
+  bool overlap = true;             // false: every layer after the halo exchange (for measurements)
 };
 
 class SlabSolver;

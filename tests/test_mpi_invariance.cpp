@@ -126,6 +126,22 @@ TEST(MpiInvariance, AStirredFluidWhoseParticlesCrossSlabsStaysBitIdentical) {
   EXPECT_TRUE(test::sameState(distributed, ref.fetch()));
 }
 
+TEST(MpiInvariance, OverlapChangesNothing) {
+  // Interior layers computed while the halo messages fly, or every layer after them: the same state.
+  const Comm c = test::world();
+  const Scene sc = smallDefaultDam();
+  HostState states[2];
+  for (int overlap = 0; overlap < 2; ++overlap) {
+    SimulationOptions o = test::distributedOptions(c, kMinLayers);
+    o.overlap = overlap == 1;
+    o.interiorChunks = 3;
+    Simulation sim(sc, o);
+    for (int i = 0; i < 30; ++i) sim.advance();
+    states[overlap] = sim.fetch();
+  }
+  if (c.root()) EXPECT_TRUE(test::sameState(states[0], states[1]));
+}
+
 TEST(MpiInvariance, SlabSolverOnOneRankEqualsTheSingleRankSolver) {
   // On this process alone: the slab machinery at P = 1 (no neighbours) is the plain solver.
   const Scene sc = smallDefaultDam();
