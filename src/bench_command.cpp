@@ -144,7 +144,7 @@ std::string human(double bytes) {
 int benchCommand(const BenchArgs& a, const Comm& comm, const std::string& commandLine) {
   if (comm.size > 1)
     throw CollectiveError("ngrid bench runs on one rank, got " + std::to_string(comm.size) +
-                          "; for halo traffic and step times on several ranks run jobs/halo_bench.sh");
+                          "; for halo traffic and step times on several ranks run jobs/scaling_study.sh (bench/mpi/README.md)");
   if (a.threads > 0) omp_set_num_threads(a.threads);
   if (a.steps < 1) throw std::runtime_error("--steps must be >= 1, got " + std::to_string(a.steps));
   std::vector<long> sizes = a.sizes, acc = a.accuracySizes;
