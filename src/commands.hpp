@@ -20,6 +20,7 @@ struct RunArgs {
   std::string transport = "mpi";     // halo transport on several ranks: mpi | nccl
   int minLayers = 0;                 // floor on NZ; 0: 1 on one rank, ranks * rz on several
   bool noOverlap = false;            // halo exchange first, then every layer (for measurements)
+  std::string restart;               // a checkpoint to continue from
 };
 
 // On several ranks every rank calls it (collective); rank 0 prints and writes summary.json.

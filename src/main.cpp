@@ -49,6 +49,10 @@ int dispatch(int argc, char** argv, const ngrid::Comm& comm, const std::string& 
   run->add_option("--threads", r.threads, "OpenMP threads for the CPU backend (default: OMP_NUM_THREADS or all cores)");
   run->add_option("--progress", r.progressSeconds, "Seconds between progress lines")->capture_default_str();
   run->add_flag("--quiet", r.quiet, "No progress lines");
+  run->add_option("--restart", r.restart,
+                  "Continue from a checkpoint (OUT/checkpoint.h5, written every run.checkpoint_interval and on "
+                  "SIGTERM); the same scene and options give the uninterrupted run bit for bit on the CPU")
+      ->check(CLI::ExistingFile);
   run->add_option("--transport", r.transport,
                   "Halo transport between ranks: mpi (host buffers) or nccl (device buffers; not enabled yet)")
       ->check(CLI::IsMember({"mpi", "nccl"}))

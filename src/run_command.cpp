@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "diagnostics.hpp"
 #include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/snapshot_writer.hpp"
 #include "mpi/collective.hpp"
 #include "mpi/slab_solver.hpp"
@@ -77,7 +78,53 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
   std::unique_ptr<io::SnapshotWriter> writer;
   collectively(comm, [&] {
     if (scene.format == "vtk") writer = io::makeVtkWriter(a.out, scene.name, comm);
+    if (scene.format == "hdf5") writer = io::makeHdf5Writer(a.out, scene.name, comm);
   });
+
+  // Checkpoints: the full state, every checkpoint_interval and on SIGTERM, to OUT/checkpoint.h5
+  // (the one before kept as checkpoint.prev.h5). They need parallel HDF5.
+  const std::string checkpointPath = a.out + "/checkpoint.h5";
+  const bool canCheckpoint = NGRID_HAVE_HDF5 != 0;
+  const long checkpointEvery =
+      canCheckpoint && scene.checkpointInterval > 0 ? std::max(1L, long(std::llround(scene.checkpointInterval / dt))) : 0;
+  if (!canCheckpoint && comm.root())
+    std::fprintf(stderr, "[ngrid] WARNING: checkpoints are DISABLED: this ngrid was built without parallel HDF5 "
+                         "(install libhdf5-openmpi-dev and rebuild)\n");
+  long lastCheckpoint = -1;
+  auto checkpoint = [&] {
+    if (!canCheckpoint || lastCheckpoint == sim.step()) return;
+    io::CheckpointData d;
+    d.state = sim.fetch();  // gathered on rank 0; the other ranks pass an empty block
+    if (!comm.root()) {
+      d.state = HostState{};
+      d.state.dims = sim.isNgrid() ? sim.dims() : GridDims{};
+      d.state.nReal = sim.particles();
+    }
+    d.step = sim.step();
+    d.time = sim.time();
+    d.nextRelayoutTry = sim.nextRelayoutTry();
+    d.relayoutBackoff = sim.relayoutBackoff();
+    d.scene = scene.sourceText;
+    collectively(comm, [&] { io::writeCheckpoint(checkpointPath, comm, d); });
+    lastCheckpoint = sim.step();
+  };
+  bool restarted = false;
+  if (!a.restart.empty()) {
+    collectively(comm, [&] {
+      io::CheckpointExpect expect;
+      expect.particles = sim.particles();
+      const io::CheckpointData r =
+          io::readCheckpoint(a.restart, comm, 0, comm.root() ? io::kRestOfGrid : 0, expect);
+      if (comm.root() && r.scene != scene.sourceText)
+        std::fprintf(stderr, "[ngrid] warning: %s was written for another scene text; continuing with this one\n",
+                     a.restart.c_str());
+      sim.restore(r.step, r.nextRelayoutTry, r.relayoutBackoff, r.state);
+      if (writer) writer->continueSeries(r.step);
+    });
+    restarted = true;
+    lastCheckpoint = sim.step();
+    if (!a.quiet && comm.root()) std::printf("[ngrid] restarted from %s at step %ld\n", a.restart.c_str(), sim.step());
+  }
 
   if (!a.quiet && comm.root()) {
     std::printf("[ngrid] %s: %u particles, %s neighbours on %s, grid %s, dt = %.3g s, %ld steps, output every %ld\n",
@@ -147,21 +194,25 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
     error = e.what();
   };
   try {
-    output(true);
+    // A restarted run continues after the output of its checkpoint's step, which it already wrote.
+    if (!restarted) output(true);
     while (sim.step() < total) {
       sim.advance();
       if (outputEvery > 0 && (sim.step() % outputEvery == 0 || sim.step() == total)) {
         takeTimes();
         output(true);
       }
+      if (checkpointEvery > 0 && sim.step() % checkpointEvery == 0) checkpoint();
       progress.update(sim.step(), lastRecall);
       if (const int sig = signalled(); sig != 0) {
         status = sig == SIGTERM ? "interrupted by SIGTERM" : "interrupted by SIGINT";
-        output(true);
+        checkpoint();
         break;
       }
     }
     if (outputEvery == 0) output(false);
+    // A completed run leaves a checkpoint of its last step too, from which it can be extended.
+    if (status == "completed") checkpoint();
   } catch (const CollectiveError& e) {
     failed(e);
   } catch (const std::exception& e) {
@@ -193,6 +244,10 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
                    {"samples_per_measurement", scene.recallSamples}};
     j["series"] = seriesJson(series);
     if (writer) j["snapshots"] = writer->files();
+    j["checkpoint"] = canCheckpoint ? nlohmann::json{{"path", checkpointPath}, {"last_step", lastCheckpoint},
+                                                     {"every_steps", checkpointEvery}}
+                                    : nlohmann::json{{"disabled", "built without parallel HDF5"}};
+    if (restarted) j["restarted_from"] = a.restart;
     writeJsonFile(a.out + "/summary.json", j);
   }
 

@@ -249,7 +249,9 @@ Scene parseScene(const std::string& text, const std::string& origin, const std::
   s.checkEvery = static_cast<int>(r.integer("run.check_every", s.checkEvery));
   if (s.checkEvery < 1) fail(origin, "run.check_every must be >= 1, got " + std::to_string(s.checkEvery));
   s.neighbors = r.string("run.neighbors", s.neighbors, {"ngrid", "uniform"});
-  s.format = r.string("output.format", s.format, {"vtk", "none"});
+  s.format = r.string("output.format", s.format, {"vtk", "hdf5", "none"});
+  s.checkpointInterval = r.number("run.checkpoint_interval", s.checkpointInterval);
+  positive(origin, "run.checkpoint_interval", s.checkpointInterval, true);
 
   r.rejectUnknown(root, "");
 

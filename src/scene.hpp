@@ -47,7 +47,8 @@ struct Scene {
   long steps = 0;            // overrides endTime when > 0
   double outputInterval = 0.02; // s of simulated time between snapshots; 0 = none
   std::string neighbors = "ngrid";  // ngrid | uniform
-  std::string format = "vtk";       // vtk | none
+  std::string format = "vtk";       // vtk | hdf5 | none
+  double checkpointInterval = 0.2;  // s of simulated time between checkpoints; 0 = only on SIGTERM
   int checkEvery = 20;       // steps between NaN/Inf checks of the state
 
   std::string sourceText;    // the TOML text after --set overrides (for provenance)

@@ -56,9 +56,23 @@ if(MPIEXEC_EXECUTABLE)
   foreach(ranks 1 2 3)
     add_test(NAME ngrid_mpi_tests_${ranks}ranks
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe ${MPIEXEC_PREFLAGS}
-                     $<TARGET_FILE:ngrid_mpi_tests> ${MPIEXEC_POSTFLAGS})
+                     $<TARGET_FILE:ngrid_mpi_tests> --gtest_filter=-MpiGpu.* ${MPIEXEC_POSTFLAGS})
     set_tests_properties(ngrid_mpi_tests_${ranks}ranks PROPERTIES
       LABELS mpi TIMEOUT 300 PROCESSORS ${ranks}
       ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endforeach()
+  # The GPU slabs: 2 ranks on the node's GPU(s) against 1 rank; label gpu (run on a GPU machine only).
+  if(NGRID_HAVE_CUDA)
+    add_test(NAME ngrid_mpi_gpu_2ranks
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:ngrid_mpi_tests> --gtest_filter=MpiGpu.* ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(ngrid_mpi_gpu_2ranks PROPERTIES LABELS "gpu;mpi" TIMEOUT 300
+      ENVIRONMENT "OMP_NUM_THREADS=4;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endif()
+endif()
+
+# SIGTERM writes a checkpoint and the run continues from it (needs parallel HDF5 for checkpoints).
+if(NGRID_HAVE_HDF5)
+  add_test(NAME sigterm_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sigterm_checkpoint.sh $<TARGET_FILE:ngrid>)
+  set_tests_properties(sigterm_checkpoint PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" TIMEOUT 120)
 endif()

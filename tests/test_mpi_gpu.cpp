@@ -1,7 +1,7 @@
 // The GPU backend through the same slabs: P ranks on the GPU(s) of this node, one GPU per rank by
 // node-local rank (ranks share a GPU when there are fewer GPUs). Against one rank: on the CPU in
 // the reproducible build (NGRID_REPRODUCIBLE, the GPU then equals the CPU bit for bit), else on
-// the GPU. Skipped where no CUDA device is visible (CI).
+// the GPU. Registered under the label gpu only; CI builds it and the CPU runs filter it out.
 #include <gtest/gtest.h>
 
 #include "mpi/collective.hpp"
@@ -18,7 +18,8 @@ using namespace ngrid;
 
 TEST(MpiGpu, PRanksOnTheGpuEqualOneRankBitForBit) {
   const Comm c = test::world();
-  if (anyRank(c, !cudaAvailable())) GTEST_SKIP() << "no CUDA device on some rank: " << cudaUnavailableReason();
+  // Registered only under the label gpu (ngrid_mpi_gpu_2ranks): without a device it fails.
+  ASSERT_FALSE(anyRank(c, !cudaAvailable())) << "no CUDA device on some rank: " << cudaUnavailableReason();
 #if NGRID_HAVE_CUDA
   const bool reproducible = cuda::reproducibleBuild();
 #else

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 
+#include "io/checkpoint.hpp"
 #include "src/commands.hpp"
 #include "src/diagnostics.hpp"
 #include "src/simulation.hpp"
@@ -156,3 +157,35 @@ TEST(Simulation, RunCommandWritesSnapshotsPvdAndSummary) {
   for (const auto& e : std::filesystem::directory_iterator(out))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
 }
+
+#if NGRID_HAVE_HDF5
+TEST(Simulation, RestartFromACheckpointReproducesTheUninterruptedRun) {
+  // 80 steps straight, against 40 steps, then a restart from the checkpoint of step 40 to step 80.
+  const std::string whole = tempDir("restart_whole"), first = tempDir("restart_first"), second = tempDir("restart_second");
+  RunArgs a;
+  a.backend = "cpu";
+  a.quiet = true;
+  a.sets = {"physics.spacing=0.025", "run.output_interval=0.002", "grid.relayout_check_every=5"};
+  a.out = whole;
+  a.steps = 80;
+  ASSERT_EQ(runCommand(a, Comm::world(), "whole"), 0);
+  a.out = first;
+  a.steps = 40;
+  ASSERT_EQ(runCommand(a, Comm::world(), "first"), 0);
+  a.out = second;
+  a.steps = 80;
+  a.restart = first + "/checkpoint.h5";
+  ASSERT_EQ(runCommand(a, Comm::world(), "second"), 0);
+  const io::CheckpointData x = io::readCheckpoint(whole + "/checkpoint.h5", Comm::world());
+  const io::CheckpointData y = io::readCheckpoint(second + "/checkpoint.h5", Comm::world());
+  EXPECT_EQ(x.step, 80);
+  EXPECT_EQ(y.step, 80);
+  ASSERT_EQ(x.state.size(), y.state.size());
+  EXPECT_EQ(x.state.dims, y.state.dims);
+  EXPECT_EQ(0, std::memcmp(x.state.posp.data(), y.state.posp.data(), x.state.size() * sizeof(Vec4)));
+  EXPECT_EQ(0, std::memcmp(x.state.veld.data(), y.state.veld.data(), x.state.size() * sizeof(Vec4)));
+  EXPECT_EQ(x.state.id, y.state.id);
+  const nlohmann::json j = readJson(second + "/summary.json");
+  EXPECT_EQ(j["restarted_from"], a.restart);
+}
+#endif
