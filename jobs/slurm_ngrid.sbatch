@@ -13,7 +13,8 @@
 # task (--gpus-per-task=1, where each task sees only "its" GPU as device 0).
 #
 # Time limit: Slurm sends SIGTERM 120 s before the end (--signal); every rank agrees on it at the
-# next step, rank 0 writes a last output and summary.json, and ngrid exits with status 3.
+# next step, ngrid writes a checkpoint (OUT/checkpoint.h5) and summary.json and exits with status 3.
+# Resubmitting with the same OUT continues from that checkpoint (--restart), bit for bit on the CPU.
 #
 #SBATCH --job-name=ngrid
 #SBATCH --nodes=1
@@ -44,5 +45,10 @@ echo "[slurm] $NGRID run $* --backend cuda --transport $TRANSPORT --out $OUT"
 
 # One task per GPU; --cpu-bind=cores keeps each rank's threads on its own cores. With Open MPI
 # built without Slurm's PMIx, replace srun by: mpirun -n "$ranks" --map-by ppr:4:node:PE=8
+restart=()
+if [[ -f $OUT/checkpoint.h5 ]]; then
+  restart=(--restart "$OUT/checkpoint.h5")
+  echo "[slurm] continuing from $OUT/checkpoint.h5"
+fi
 srun --ntasks="$ranks" --cpus-per-task="${SLURM_CPUS_PER_TASK:-1}" --cpu-bind=cores \
-  "$NGRID" run "$@" --backend cuda --transport "$TRANSPORT" --out "$OUT"
+  "$NGRID" run "$@" --backend cuda --transport "$TRANSPORT" --out "$OUT" "${restart[@]}"
