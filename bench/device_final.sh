@@ -11,13 +11,16 @@ S=$O/summary.txt
 : >"$S"
 nvidia-smi --query-gpu=name,memory.total,clocks.sm,clocks.max.sm --format=csv >>"$S" 2>&1
 for b in build-h100 build-h100-repro; do
-  (cd $b/tests/gpu && timeout 200 ctest -L gpu --timeout 150) >"$O/ctest_${b#build-}.log" 2>&1
+  [[ ${1:-} == mini ]] || (cd $b/tests/gpu && timeout 150 ctest -L gpu --timeout 120) >"$O/ctest_${b#build-}.log" 2>&1
   echo "ctest -L gpu in $b: rc=$? $(grep -E 'tests passed|tests failed' "$O/ctest_${b#build-}.log")" >>"$S"
   timeout 120 mpirun -np 2 --oversubscribe $b/tests/ngrid_mpi_tests --gtest_filter='MpiGpu.*' >"$O/mpigpu_${b#build-}.log" 2>&1
   echo "2 ranks on one GPU ($b): rc=$? $(grep -E '^\[  (PASSED|FAILED) ' "$O/mpigpu_${b#build-}.log" | head -2 | tr '\n' ' ')" >>"$S"
 done
-timeout 260 build-h100/ngrid bench --backend cuda --sizes 1024 4096 16384 65536 262144 1048576 4194304 16777216 \
-  --accuracy-sizes 1024 4096 16384 65536 262144 --steps 30 --warmup 10 --json "$O/bench_cuda.json" \
+sizes=(1024 4096 16384 65536 262144 1048576 4194304 16777216); acc=(1024 4096 16384 65536 262144)
+[[ ${1:-} == quick ]] && sizes=(16384 262144 1048576 4194304) && acc=(262144)
+[[ ${1:-} == mini ]] && sizes=(1048576) && acc=(65536)
+timeout 200 build-h100/ngrid bench --backend cuda --sizes "${sizes[@]}" \
+  --accuracy-sizes "${acc[@]}" --steps 30 --warmup 10 --json "$O/bench_cuda.json" \
   --markdown "$O/bench_cuda.md" >"$O/bench.log" 2>&1
 echo "ngrid bench --backend cuda: rc=$?" >>"$S"
 for p in 1 2; do
