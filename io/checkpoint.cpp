@@ -119,14 +119,6 @@ void rotateInto(const std::string& tmp, const std::string& path) {
   syncAndRename(tmp, path);
 }
 
-struct RemoveUnlessKept {
-  bool root;
-  std::string path;
-  bool keep = false;
-  ~RemoveUnlessKept() {
-    if (root && !keep) std::remove(path.c_str());
-  }
-};
 
 // An open checkpoint with its scalars read and checked; datasets opened.
 struct OpenCheckpoint {
@@ -242,7 +234,7 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
   const std::uint64_t checksum = checksumOverRanks(comm, partialChecksum(s, data.cellOffset));
 
   const std::string tmp = fromRoot(comm, temporaryPath(path));
-  RemoveUnlessKept guard{comm.root(), tmp};
+  h5::RemoveUnlessKept guard{comm.root(), tmp};
   h5::Hid file, posp, veld, id;
   collectiveStep(comm, [&] {
     h5::Hid fapl = h5::mpioFileAccess(comm);

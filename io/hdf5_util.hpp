@@ -4,6 +4,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -83,5 +84,16 @@ void writeRows(hid_t dset, hid_t memType, std::uint64_t row0, std::uint64_t n, c
 void readRows(hid_t dset, hid_t memType, std::uint64_t row0, std::uint64_t n, void* data, hid_t dxpl);
 // The dataset's dimensions.
 std::vector<std::uint64_t> datasetDims(hid_t dset);
+
+// Rank 0 removes a temporary file when the scope ends, unless `keep` was set after the file was
+// renamed into place (snapshots and checkpoints alike).
+struct RemoveUnlessKept {
+  bool root;
+  std::string path;
+  bool keep = false;
+  ~RemoveUnlessKept() {
+    if (root && !keep) std::remove(path.c_str());
+  }
+};
 
 }  // namespace ngrid::io::h5

@@ -14,15 +14,6 @@ namespace {
 
 constexpr const char* kUnits = "SI: m, m/s, kg/m^3, Pa";
 
-// Rank 0 removes the temporary file unless the snapshot was renamed into place.
-struct RemoveUnlessKept {
-  bool root;
-  std::string path;
-  bool keep = false;
-  ~RemoveUnlessKept() {
-    if (root && !keep) std::remove(path.c_str());
-  }
-};
 
 // The snapshot's <Grid> element for XDMF, indented by `indent` spaces.
 std::string xdmfGrid(const std::string& h5, long step, double time, std::uint64_t n, int indent) {
@@ -71,7 +62,7 @@ class Hdf5Writer final : public SnapshotWriter {
     const PackedParticles p(local);
     const RankOffset rows = exclusiveOffset(comm_, p.size());
     h5::Quiet quiet;
-    RemoveUnlessKept guard{comm_.root(), tmp};
+    h5::RemoveUnlessKept guard{comm_.root(), tmp};
     h5::Hid file, pos, vel, rho, pr, id;
     collectiveStep(comm_, [&] {
       h5::Hid fapl = h5::mpioFileAccess(comm_);
