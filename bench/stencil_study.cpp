@@ -7,47 +7,15 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "src/grid_layout.hpp"
 #include "src/recall.hpp"
 #include "src/simulation.hpp"
+#include "tests/test_util.hpp"
 
 using namespace ngrid;
-
-namespace {
-
-HostState cloud(int kind, int perSide, float sp, unsigned seed) {
-  std::mt19937 rng(seed);
-  const float side = perSide * sp;
-  std::uniform_real_distribution<float> u(0.0f, side), jit(-0.2f * sp, 0.2f * sp);
-  std::normal_distribution<float> g(0.0f, 2.0f * sp);
-  std::vector<Vec4> centres;
-  for (int c = 0; c < 8; ++c) centres.push_back({u(rng), u(rng), u(rng), 0});
-  HostState s;
-  const int n = perSide * perSide * perSide;
-  for (int q = 0; q < n; ++q) {
-    Vec4 p;
-    if (kind == 0) {
-      const int i = q % perSide, j = (q / perSide) % perSide, k = q / (perSide * perSide);
-      p = {(i + 0.5f) * sp + jit(rng), (j + 0.5f) * sp + jit(rng), (k + 0.5f) * sp + jit(rng), 0};
-    } else if (kind == 1) {
-      p = {u(rng), u(rng), u(rng), 0};
-    } else {
-      const Vec4& c = centres[q % 8];
-      p = {c.x + g(rng), c.y + g(rng), c.z + g(rng), 0};
-    }
-    s.posp.push_back(p);
-    s.veld.push_back({0, 0, 0, 1000});
-    s.id.push_back(std::uint32_t(q));
-  }
-  s.nReal = std::uint32_t(n);
-  return s;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
@@ -84,7 +52,7 @@ int main(int argc, char** argv) {
     const auto st = buildStencil(specs[i]);
     double c[3];
     for (int k = 0; k < 3; ++k) {
-      HostState s = cloud(k, 16, 0.01f, 8);
+      HostState s = test::makeCloud(test::Cloud(k), 16, 0.01f, 8);
       placeInGrid(s, chooseGridDims(s, 0.01));
       c[k] = measureRecall(s, st, 0.02f, 0).recall;
     }

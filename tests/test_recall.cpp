@@ -47,7 +47,7 @@ TEST(Recall, MeasureMatchesBruteForce) {
 }
 
 // Floors for the default stencil (radius 4, clipped to the ellipsoid: 389 cells), h = 2 spacings.
-// Measured (README "Stencil"): jittered lattice 1.000, uniform random 0.83, Gaussian clusters 0.63.
+// Measured (README "Stencil"): jittered lattice 1.000, uniform random 0.92, Gaussian clusters 0.64.
 // A fluid is much nearer the jittered lattice; the clusters (eight blobs of 512 particles with a
 // spread of two spacings) are the worst case, since one particle per cell cannot follow density.
 TEST(Recall, DefaultStencilOnLatticeRandomAndClusteredInput) {
