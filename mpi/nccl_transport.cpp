@@ -1,11 +1,11 @@
-// The NCCL halo transport: device buffers, ncclSend / ncclRecv grouped on one stream, the
-// communicator bootstrapped over MPI (the unique id broadcast from rank 0). Compiled only with
-// NGRID_HAVE_NCCL.
+// The NCCL halo transport: device buffers, ncclSend / ncclRecv grouped on the transport's own
+// stream, the communicator bootstrapped over MPI (the unique id broadcast from rank 0). Compiled
+// only with NGRID_HAVE_NCCL.
 //
-// Not enabled yet, on purpose: NgridBackend exposes no device views of its layers (the MPI
-// transport stages halos through getLayers / setLayers), and this code has not run on a machine
-// with several GPUs. makeNcclTransport checks what it can (one GPU per rank on each node) and then
-// refuses with a message that says so, rather than run untested code.
+// Tested at the transport level on one GPU (a rank exchanging with itself, tests/test_mpi_nccl.cpp).
+// Not usable by a simulation yet: NgridBackend exposes no device views of its layers (the MPI
+// transport stages halos through getLayers / setLayers), so HaloExchange refuses a transport with
+// device buffers, and no machine with several GPUs has been lent to run it between ranks.
 #include <cuda_runtime.h>
 #include <nccl.h>
 
@@ -26,7 +26,8 @@ void cudaCheck(cudaError_t e, const char* call) {
 
 class NcclTransport final : public HaloTransport {
  public:
-  NcclTransport(const Comm& comm, cudaStream_t stream) : stream_(stream) {
+  explicit NcclTransport(const Comm& comm) {
+    cudaCheck(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking), "cudaStreamCreateWithFlags");
     ncclUniqueId id;
     if (comm.root()) ncclCheck(ncclGetUniqueId(&id), "ncclGetUniqueId");
     MPI_Bcast(&id, int(sizeof id), MPI_BYTE, 0, comm.comm);
@@ -34,6 +35,7 @@ class NcclTransport final : public HaloTransport {
   }
   ~NcclTransport() override {
     if (nccl_) ncclCommDestroy(nccl_);
+    if (stream_) cudaStreamDestroy(stream_);
   }
   std::string name() const override { return "nccl"; }
   bool deviceBuffers() const override { return true; }
@@ -72,7 +74,7 @@ class NcclTransport final : public HaloTransport {
     bool active;
   };
   ncclComm_t nccl_ = nullptr;
-  cudaStream_t stream_;
+  cudaStream_t stream_ = nullptr;
   std::vector<Channel> channels_;
 };
 
@@ -88,11 +90,7 @@ std::unique_ptr<HaloTransport> makeNcclTransport(const Comm& comm, int gpusOnNod
                              std::to_string(gpusOnNode) + " GPU" + (gpusOnNode == 1 ? "" : "s") +
                              "; NCCL needs one GPU per rank. Run at most " + std::to_string(gpusOnNode) +
                              " ranks per node, or use --transport mpi (ranks may then share a GPU)");
-  // Kept compiled so that it stays in step with nccl.h; see the note at the top of this file.
-  (void)sizeof(NcclTransport);
-  throw std::runtime_error(
-      "--transport nccl: NCCL transport not built/tested: NgridBackend has no device views of its halo "
-      "layers yet and the transport has not run on several GPUs; use --transport mpi");
+  return std::make_unique<NcclTransport>(comm);
 }
 
 }  // namespace ngrid

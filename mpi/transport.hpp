@@ -3,10 +3,10 @@
 //
 //   mpi:  host buffers, persistent MPI requests (MPI_Send_init / MPI_Recv_init, MPI_Startall).
 //         Always built; with the GPU backend the halo layers are staged through the host.
-//   nccl: device buffers, ncclSend / ncclRecv grouped on the backend's stream, communicator
-//         bootstrapped over MPI. Built only with CUDA and NCCL (NGRID_HAVE_NCCL) and not yet
-//         enabled: NgridBackend does not expose device views of its layers, and the transport has
-//         not run on a machine with several GPUs. Asking for it is an error that says so.
+//   nccl: device buffers, ncclSend / ncclRecv grouped on the transport's stream, communicator
+//         bootstrapped over MPI. Built only with CUDA and NCCL (NGRID_HAVE_NCCL); tested on one GPU
+//         as a rank exchanging with itself. A simulation cannot use it yet: NgridBackend does not
+//         expose device views of its layers, so HaloExchange refuses it with a message that says so.
 #pragma once
 #include <cstddef>
 #include <memory>

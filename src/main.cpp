@@ -54,7 +54,8 @@ int dispatch(int argc, char** argv, const ngrid::Comm& comm, const std::string& 
                   "SIGTERM); the same scene and options give the uninterrupted run bit for bit on the CPU")
       ->check(CLI::ExistingFile);
   run->add_option("--transport", r.transport,
-                  "Halo transport between ranks: mpi (host buffers) or nccl (device buffers; not enabled yet)")
+                  "Halo transport between ranks: mpi (host buffers). nccl (device buffers) is built with NCCL but "
+                  "NOT usable by a run yet: the backend exposes no device views of its halo layers")
       ->check(CLI::IsMember({"mpi", "nccl"}))
       ->capture_default_str();
   run->add_option("--min-layers", r.minLayers,

@@ -49,6 +49,7 @@ add_executable(ngrid_mpi_tests
   test_mpi_invariance.cpp
   test_mpi_run.cpp
   test_mpi_gpu.cpp
+  test_mpi_nccl.cpp
   mpi_test_main.cpp)
 target_link_libraries(ngrid_mpi_tests PRIVATE ngrid_core GTest::gtest)
 target_compile_definitions(ngrid_mpi_tests PRIVATE NGRID_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,0 +1,96 @@
+// The NCCL halo transport on one GPU: each rank, on a communicator of its own, sends device buffers
+// to itself through the grouped ncclSend / ncclRecv of a channel (what NCCL allows on one card) and
+// gets them back byte for byte, twice through the same persistent channel. On the shared
+// communicator, more ranks than GPUs on the node must be refused with a message that points to the
+// MPI transport. Built only with NCCL; registered under the label gpu (ngrid_mpi_gpu_2ranks).
+#if NGRID_HAVE_NCCL
+#include <cuda_runtime.h>
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mpi/collective.hpp"
+#include "mpi/transport.hpp"
+#include "src/backend.hpp"
+#include "test_mpi_util.hpp"
+
+using namespace ngrid;
+
+namespace {
+
+#define CUDA_OK(call) ASSERT_EQ((call), cudaSuccess) << #call
+
+struct DeviceBuffer {
+  void* p = nullptr;
+  explicit DeviceBuffer(std::size_t n) {
+    if (cudaMalloc(&p, n) != cudaSuccess) throw std::runtime_error("cudaMalloc of " + std::to_string(n) + " bytes");
+  }
+  ~DeviceBuffer() { cudaFree(p); }
+};
+
+}  // namespace
+
+TEST(MpiGpu, NcclTransportExchangesWithItselfOnOneGpu) {
+  const Comm w = test::world();
+  ASSERT_FALSE(anyRank(w, !cudaAvailable())) << "no CUDA device on some rank: " << cudaUnavailableReason();
+  int gpus = 0;
+  CUDA_OK(cudaGetDeviceCount(&gpus));
+  CUDA_OK(cudaSetDevice(w.localRank() % gpus));
+  // A rank's own communicator: NCCL refuses two ranks of one communicator on one GPU, not two
+  // communicators.
+  const Comm self{MPI_COMM_SELF, 0, 1};
+  std::unique_ptr<HaloTransport> t = makeHaloTransport("nccl", self, gpus);
+  ASSERT_EQ(t->name(), "nccl");
+  ASSERT_TRUE(t->deviceBuffers());
+
+  // Two halo-sized messages each way, like one exchange of a 128 x 128 x 4 slab boundary (positions
+  // and velocities, 16 bytes each per cell), with distinct tags.
+  const std::size_t bytes = std::size_t(128) * 128 * 4 * 16;
+  std::vector<std::uint8_t> a(bytes), b(bytes);
+  for (std::size_t i = 0; i < bytes; ++i) {
+    a[i] = std::uint8_t((i * 2654435761u + std::size_t(w.rank)) >> 13);
+    b[i] = std::uint8_t(~a[i] ^ std::uint8_t(i));
+  }
+  DeviceBuffer sa(bytes), sb(bytes), ra(bytes), rb(bytes);
+  CUDA_OK(cudaMemcpy(sa.p, a.data(), bytes, cudaMemcpyHostToDevice));
+  CUDA_OK(cudaMemcpy(sb.p, b.data(), bytes, cudaMemcpyHostToDevice));
+  const int ch = t->addChannel({{0, 1, sa.p, bytes}, {0, 2, sb.p, bytes}}, {{0, 1, ra.p, bytes}, {0, 2, rb.p, bytes}});
+  for (int round = 0; round < 2; ++round) {
+    CUDA_OK(cudaMemset(ra.p, 0, bytes));
+    CUDA_OK(cudaMemset(rb.p, 0, bytes));
+    CUDA_OK(cudaDeviceSynchronize());
+    t->start(ch);
+    t->wait(ch);
+    EXPECT_TRUE(t->test(ch));
+    std::vector<std::uint8_t> ga(bytes), gb(bytes);
+    CUDA_OK(cudaMemcpy(ga.data(), ra.p, bytes, cudaMemcpyDeviceToHost));
+    CUDA_OK(cudaMemcpy(gb.data(), rb.p, bytes, cudaMemcpyDeviceToHost));
+    EXPECT_TRUE(ga == a) << "round " << round << ": first message differs";
+    EXPECT_TRUE(gb == b) << "round " << round << ": second message differs";
+  }
+}
+
+TEST(MpiGpu, NcclTransportRefusesMoreRanksThanGpus) {
+  // The GPU count is an argument, so both refusals are provoked on any machine: no GPU at all, and
+  // (at 2 ranks and more, as ctest runs it) one GPU fewer than the node's ranks.
+  const Comm w = test::world();
+  auto refusal = [&](int gpus) -> std::string {
+    try {
+      makeHaloTransport("nccl", w, gpus);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string none = refusal(0);
+  EXPECT_NE(none.find("no GPU is visible"), std::string::npos) << none;
+  EXPECT_NE(none.find("--transport mpi"), std::string::npos) << none;
+  ASSERT_GE(w.localSize(), 2) << "run this test at 2 ranks or more on one node (ctest: ngrid_mpi_gpu_2ranks)";
+  const std::string fewer = refusal(w.localSize() - 1);
+  EXPECT_NE(fewer.find("NCCL needs one GPU per rank"), std::string::npos) << fewer;
+  EXPECT_NE(fewer.find("--transport mpi"), std::string::npos) << fewer;
+}
+#endif
