@@ -3,7 +3,7 @@
 # test of both builds, `ngrid bench --backend cuda` at 1M for several stencils (recall at 1M in the
 # same run), and an ncu listing of one evolving dam-break step's kernels. From the project root, after
 # `source .device/setup.sh`; carry as bench/device_final.sh says.
-#   bash bench/gpu/probe.sh [tests] [sweep] [ncu]
+#   bash bench/gpu/probe.sh [tests] [sweep] [sort] [ncu]
 set -u -o pipefail
 O=${OUT:-/tmp/ngrid-out}
 mkdir -p "$O"
@@ -22,13 +22,22 @@ if want tests; then
   done
 fi
 if want sweep; then
-  for st in 4,4,4 3,3,4 3,3,3 2,2,4; do
+  for st in 4,4,4 4,3,4 3,3,4 3,3,3 2,2,4; do
     IFS=, read -r rx ry rz <<<"$st"
     timeout 150 build-h100/ngrid bench --backend cuda --sizes 1048576 --accuracy-sizes 1048576 --steps 30 --warmup 10 \
       --set stencil.rx=$rx --set stencil.ry=$ry --set stencil.rz=$rz --json "$O/sweep_$st.json" \
       --markdown "$O/sweep_$st.md" >"$O/sweep_$st.log" 2>&1
     echo "bench stencil $st: rc=$?" >>"$S"
     grep -E "^\| [0-9]" "$O/sweep_$st.md" >>"$S"
+  done
+fi
+if want sort; then
+  # Maintenance against the odd-even transposition rounds tried before the bitonic network.
+  for r in 0 2 4 8; do
+    NGRID_CUDA_SORT_ROUNDS=$r timeout 120 build-h100/ngrid bench --backend cuda --sizes 1048576 4194304 --no-accuracy \
+      --steps 30 --warmup 10 --json "$O/sort_$r.json" --markdown "$O/sort_$r.md" >"$O/sort_$r.log" 2>&1
+    echo "bench, transposition rounds $r: rc=$?" >>"$S"
+    grep -E "^\| [0-9]" "$O/sort_$r.md" | head -2 >>"$S"
   done
 fi
 if want ncu; then

@@ -30,6 +30,9 @@ struct NgridTuning {
   int maxSharedLine = 0;
   // Chunk (a power of two) sorted in shared memory by the global-memory path; 0: from the device.
   int globalChunk = 0;
+  // Rounds of odd-even transposition tried on an unsorted tile of lines before the bitonic
+  // network (0: the network only). The environment variable NGRID_CUDA_SORT_ROUNDS overrides it.
+  int transpositionRounds = 0;  // 4 once measured on the device (bench/gpu/probe.sh sort)
 };
 
 std::unique_ptr<NgridBackend> makeNgridBackend(int device);

@@ -1,5 +1,8 @@
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
 
 #include "kernels/sort_keys.hpp"
 #include "sort_lines.cuh"
@@ -50,7 +53,7 @@ __device__ __forceinline__ void stagePair(int p, int m, int d, int& i, int& j) {
 }
 
 template <class Src, class Index>
-__device__ __forceinline__ void compareExchange(float* key, std::uint32_t* id, Src* src, Index a, Index b) {
+__device__ __forceinline__ bool compareExchange(float* key, std::uint32_t* id, Src* src, Index a, Index b) {
   const float ka = key[a], kb = key[b];
   const std::uint32_t ia = id[a], ib = id[b];
   if (keyLess(kb, ib, ka, ia)) {
@@ -58,7 +61,9 @@ __device__ __forceinline__ void compareExchange(float* key, std::uint32_t* id, S
     id[a] = ib, id[b] = ia;
     const Src sa = src[a];
     src[a] = src[b], src[b] = sa;
+    return true;
   }
+  return false;
 }
 
 constexpr std::size_t kSharedBytesPerElement = sizeof(Vec4) + sizeof(float) + sizeof(std::uint32_t) + sizeof(std::uint16_t);
@@ -72,7 +77,7 @@ std::size_t sharedSortBytes(int lpb, int n) {
 // position (Y columns and Z pillars, whose lines are adjacent in memory); otherwise consecutive
 // positions of one line (X rows, contiguous).
 template <bool kLineFast>
-__global__ void sortLinesShared(StateView s, LineSet ls, int lpb, int P) {
+__global__ void sortLinesShared(StateView s, LineSet ls, int lpb, int P, int maxRounds) {
   extern __shared__ __align__(16) unsigned char smem[];
   const int n = ls.n;
   const long long L0 = (long long)blockIdx.x * lpb;
@@ -114,8 +119,33 @@ __global__ void sortLinesShared(StateView s, LineSet ls, int lpb, int P) {
   __syncthreads();
   if (!*sAny) return;
 
+  // Between two steps a particle moves a cell or two along a line, so the unsorted lines are nearly
+  // sorted: rounds of odd-even transposition (pairs (2t, 2t + 1), then (2t + 1, 2t + 2)) finish
+  // them in about as many rounds as the largest displacement, where the bitonic network always
+  // costs log2(P) (log2(P) + 1) / 2 stages. A tile still unsorted after maxRounds rounds runs the
+  // network, which sorts from any order. (key, id) is a strict total order, so every path gives
+  // the one sorted line.
+  bool sorted = false;
+  for (int round = 0; round < maxRounds; ++round) {
+    int swapped = 0;
+    for (int phase = 0; phase < 2; ++phase) {
+      const int half = (n - phase) >> 1, work = nl * half;
+      for (int q = threadIdx.x; q < work; q += blockDim.x) {
+        const int line = kLineFast ? q % nl : q / half, t = kLineFast ? q / nl : q % half;
+        if (!sFlag[line]) continue;
+        const int a = phase + 2 * t;
+        swapped |= int(compareExchange(sKey, sId, sSrc, slot(line, a), slot(line, a + 1)));
+      }
+      __syncthreads();
+    }
+    if (!__syncthreads_or(swapped)) {
+      sorted = true;
+      break;
+    }
+  }
+
   const int halfP = P >> 1, pairs = nl * halfP;
-  for (int mm = 2; mm <= P; mm <<= 1) {
+  for (int mm = 2; mm <= P && !sorted; mm <<= 1) {
     for (int d = mm >> 1; d >= 1; d >>= 1) {
       const int stride = d == (mm >> 1) ? 0 : d;  // each merge opens with the flip stage
       for (int q = threadIdx.x; q < pairs; q += blockDim.x) {
@@ -274,6 +304,11 @@ void LineSorter::configure(const DeviceInfo& dev, const NgridTuning& t) {
     c = std::min(c, t.globalChunk);
   }
   chunk_ = c;
+  if (t.transpositionRounds < 0)
+    throw std::invalid_argument("CUDA backend: transpositionRounds must be >= 0, got " +
+                                std::to_string(t.transpositionRounds));
+  rounds_ = t.transpositionRounds;
+  if (const char* env = std::getenv("NGRID_CUDA_SORT_ROUNDS"); env && *env) rounds_ = std::max(0, std::atoi(env));
   NGRID_CUDA_CHECK(cudaFuncSetAttribute(sortLinesShared<true>, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));
   NGRID_CUDA_CHECK(cudaFuncSetAttribute(sortLinesShared<false>, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));
   NGRID_CUDA_CHECK(cudaFuncSetAttribute(longChunk, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));
@@ -301,8 +336,8 @@ void LineSorter::sortShared(StateView s, GridDims g, int axis, int k0, int k1, c
   const unsigned threads = unsigned(std::min(1024, std::max(32, ((lpb * (P / 2) + 31) / 32) * 32)));
   const unsigned blocks = unsigned((ls.lines + lpb - 1) / lpb);
   const std::size_t bytes = sharedSortBytes(lpb, n);
-  if (axis == 0) sortLinesShared<false><<<blocks, threads, bytes, stream>>>(s, ls, lpb, P);
-  else sortLinesShared<true><<<blocks, threads, bytes, stream>>>(s, ls, lpb, P);
+  if (axis == 0) sortLinesShared<false><<<blocks, threads, bytes, stream>>>(s, ls, lpb, P, rounds_);
+  else sortLinesShared<true><<<blocks, threads, bytes, stream>>>(s, ls, lpb, P, rounds_);
   NGRID_CUDA_CHECK_LAUNCH("sortLinesShared");
 }
 

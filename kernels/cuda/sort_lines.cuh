@@ -1,7 +1,8 @@
 // The neighbourhood grid's sorting passes on the GPU: every X row, Y column or Z pillar sorted in
-// place by (key, id) with bitonic networks. Lines that fit one block's shared memory are sorted
-// there, a tile of lines per block, and skipped when already sorted; longer lines go through
-// global memory (shared-memory chunks, then global merge stages).
+// place by (key, id). Lines that fit one block's shared memory are sorted there, a tile of lines
+// per block: skipped when already sorted, else a few rounds of odd-even transposition (nearly
+// sorted lines), else a bitonic network. Longer lines go through global memory (shared-memory
+// chunks, then global merge stages).
 #pragma once
 #include <cuda_runtime.h>
 
@@ -25,6 +26,7 @@ class LineSorter {
   int smCount_ = 1;
   int maxShared_ = 0;  // longest line of the shared-memory path
   int chunk_ = 0;      // power-of-two chunk of the global path
+  int rounds_ = 0;     // odd-even transposition rounds before the bitonic network
   // global path scratch: keys, ids and source positions of a batch of lines, and a state copy
   DeviceArray<float> key_;
   DeviceArray<std::uint32_t> ids_, src_;

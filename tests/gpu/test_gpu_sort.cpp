@@ -90,6 +90,33 @@ TEST_F(GpuTest, GlobalPathWithSmallChunksEqualsCpu) {
   }
 }
 
+// Every number of odd-even transposition rounds before the bitonic network gives the CPU's order:
+// 0 (the network alone), 1 and 4 (rounds, then the network on what is left), and more rounds than
+// any line is long (transposition alone sorts every line), on random and on nearly sorted grids.
+TEST_F(GpuTest, TranspositionRoundsThenNetworkEqualCpu) {
+  const GridDims d{37, 23, 19};
+  const HostState random = randomGrid(d, 4321u);
+  HostState nearly = randomGrid(d, 77u, 0.0, 1 << 20);
+  {
+    auto cpu = makeNgridBackend(BackendKind::Cpu, 0);
+    cpu->load(nearly);
+    for (int axis = 0; axis < 3; ++axis) cpu->sortLines(axis, 0, d.nz);
+    cpu->fetch(nearly);
+    std::mt19937 rng(11);
+    std::normal_distribution<float> jitter(0.0f, 0.002f);
+    for (auto& p : nearly.posp) p.x += jitter(rng), p.y += jitter(rng), p.z += jitter(rng);
+  }
+  for (int rounds : {0, 1, 4, 64}) {
+    cuda::NgridTuning t;
+    t.transpositionRounds = rounds;
+    for (int axis = 0; axis < 3; ++axis) {
+      SCOPED_TRACE("rounds " + std::to_string(rounds) + " axis " + std::to_string(axis));
+      expectSameSort(random, axis, 0, d.nz, t);
+      expectSameSort(nearly, axis, 0, d.nz, t);
+    }
+  }
+}
+
 // Nearly sorted lines (the common case during a run): the three passes, repeated, equal the CPU.
 TEST_F(GpuTest, NearlySortedPassesEqualCpu) {
   const GridDims d{64, 48, 40};
