@@ -34,6 +34,7 @@ NGRID_HD float pressureOf(float rho, const SphParams& p) {
 // Acceleration from pressure (spiky gradient) and viscosity (Laplacian), symmetric pair form:
 //   a_i = sum_j m (p_i + p_j) / (2 rho_i rho_j) * spiky (h - r)^2 d / r
 //       + sum_j mu m (v_j - v_i) / (rho_i rho_j) * viscLap (h - r)
+// (pressureCoef = m spiky / 2, viscosityCoef = mu m viscLap, from SphParams)
 // so that m a_i from j is exactly minus m a_j from i.
 struct ForceAccumulator {
   float ax = 0.0f, ay = 0.0f, az = 0.0f;
@@ -41,11 +42,12 @@ struct ForceAccumulator {
     const float dx = pi.x - pj.x, dy = pi.y - pj.y, dz = pi.z - pj.z;
     const float r2 = dx * dx + dy * dy + dz * dz;
     if (r2 < p.h2 && r2 > 0.0f) {
+      // One division per pair: 1 / (r rho_i rho_j) serves both terms (the viscous one times r).
       const float r = sqrtf(r2);
       const float hr = p.h - r;
-      const float rhoProd = vi.w * vj.w;
-      const float sp = p.mass * (pi.w + pj.w) * 0.5f * p.spiky * hr * hr / (r * rhoProd);
-      const float sv = p.viscosity * p.mass * p.viscLap * hr / rhoProd;
+      const float inv = 1.0f / (r * (vi.w * vj.w));
+      const float sp = p.pressureCoef * (pi.w + pj.w) * hr * hr * inv;
+      const float sv = p.viscosityCoef * hr * r * inv;
       ax += sp * dx + sv * (vj.x - vi.x);
       ay += sp * dy + sv * (vj.y - vi.y);
       az += sp * dz + sv * (vj.z - vi.z);

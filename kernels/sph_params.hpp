@@ -21,11 +21,13 @@ struct SphParams {
   float poly6 = 0;              // mass * 315 / (64 pi h^9)
   float spiky = 0;              // 45 / (pi h^6), the magnitude of the spiky gradient coefficient
   float viscLap = 0;            // 45 / (pi h^6), the viscosity Laplacian coefficient
+  float pressureCoef = 0;       // mass * spiky / 2, of the pressure pair term
+  float viscosityCoef = 0;      // viscosity * mass * viscLap, of the viscous pair term
   std::uint32_t nReal = 0;      // ids >= nReal are inactive filler cells
   int clampNegativePressure = 0;
 };
 
-// Fills the derived coefficients from h and mass.
+// Fills the derived coefficients from h, mass and viscosity.
 void finishSphParams(SphParams& p);
 
 }  // namespace ngrid

@@ -93,6 +93,8 @@ void finishSphParams(SphParams& p) {
   p.poly6 = float(double(p.mass) * 315.0 / (64.0 * M_PI * std::pow(h, 9)));
   p.spiky = float(45.0 / (M_PI * std::pow(h, 6)));
   p.viscLap = float(45.0 / (M_PI * std::pow(h, 6)));
+  p.pressureCoef = float(double(p.mass) * 45.0 / (M_PI * std::pow(h, 6)) / 2.0);
+  p.viscosityCoef = float(double(p.viscosity) * double(p.mass) * 45.0 / (M_PI * std::pow(h, 6)));
 }
 
 std::size_t availableHostMemory() {
