@@ -3,7 +3,7 @@
 # test of both builds, `ngrid bench --backend cuda` at 1M for several stencils (recall at 1M in the
 # same run), and an ncu listing of one evolving dam-break step's kernels. From the project root, after
 # `source .device/setup.sh`; carry as bench/device_final.sh says.
-#   bash bench/gpu/probe.sh [tests] [sweep] [sort] [ncu]
+#   bash bench/gpu/probe.sh [tests] [sweep] [sort] [steps] [ncu]   (BIG=N: the largest size for steps)
 set -u -o pipefail
 O=${OUT:-/tmp/ngrid-out}
 mkdir -p "$O"
@@ -39,6 +39,18 @@ if want sort; then
     echo "bench, transposition rounds $r: rc=$?" >>"$S"
     grep -E "^\| [0-9]" "$O/sort_$r.md" | head -2 >>"$S"
   done
+fi
+if want steps; then
+  # ngrid_gpu_steps: the lattice runs of bench/gpu/README.md (1M at rest), then the largest sizes.
+  T=build-h100/tests/gpu/ngrid_gpu_steps
+  {
+    timeout 60 $T --sizes 1048576 --steps 30 --warmup 10 --uniform
+    timeout 60 $T --sizes 1048576 --steps 30 --warmup 10 --stencil 2,2,4
+    timeout 150 $T --sizes 4194304,16777216,67108864 --steps 10 --warmup 3 --uniform
+    timeout 200 $T --sizes ${BIG:-1073741824} --steps 3 --warmup 1
+  } >"$O/steps.log" 2>&1
+  echo "ngrid_gpu_steps: rc=$?" >>"$S"
+  grep -E "^\| (ngrid|uniform)" "$O/steps.log" | cut -c1-220 >>"$S"
 fi
 if want ncu; then
   timeout 200 ncu --launch-skip 300 --launch-count 60 --csv --print-units base \

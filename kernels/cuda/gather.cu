@@ -65,6 +65,23 @@ std::size_t tiledSmem(int cpt, int TI, int TJ, const Program& pg) {
          std::size_t(pg.nEntries) * (sizeof(int4) + sizeof(float4)) + std::size_t(pg.nGroups) * sizeof(int4);
 }
 
+// Entry s of the staged program: its offset in a staged layer, and the x-poisons of the CPT cells
+// (cells 0 and 1 from the entry's own z and w; cells 2 and 3, with 4 cells a thread, from sPoison).
+template <int CPT>
+__device__ __forceinline__ int entryPoisons(const int4* sEnt, const float4* sPoison, int s, float poison[4]) {
+  const int4 e = sEnt[s];
+  poison[0] = __int_as_float(e.z);
+  poison[1] = __int_as_float(e.w);
+  if (CPT > 2) {
+    const float4 ps = sPoison[s];
+    poison[2] = ps.z;
+    poison[3] = ps.w;
+  } else {
+    poison[2] = poison[3] = 0.0f;
+  }
+  return e.x;
+}
+
 template <bool kForces, int CPT, int TI, int TJ>
 __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateView dst, GridDims g, int k0, int k1,
                                                       int kChunk, Program pg, SphParams p, float h2Loose,
@@ -82,10 +99,11 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
   for (int s = threadIdx.x; s < pg.nGroups; s += blockDim.x) sGrp[s] = pg.groups[s];
   for (int s = threadIdx.x; s < pg.nEntries; s += blockDim.x) {
     const int4 e = pg.entries[s];
-    sEnt[s] = make_int4(e.y * TW + e.x, e.y * g.nx + e.x, e.z, 0);
     float ps[4];
 #pragma unroll
     for (int c = 0; c < 4; ++c) ps[c] = ((e.z >> c) & 1) ? 0.0f : __int_as_float(0x7f800000);
+    // The poisons of cells 0 and 1 ride in the entry itself: one broadcast load per entry.
+    sEnt[s] = make_int4(e.y * TW + e.x, e.y * g.nx + e.x, __float_as_int(ps[0]), __float_as_int(ps[1]));
     sPoison[s] = make_float4(ps[0], ps[1], ps[2], ps[3]);
   }
 
@@ -152,10 +170,9 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
           for (int c = 0; c < CPT; ++c) mask[c] = 0u;
 #pragma unroll 4
           for (int t = 0; t < m; ++t) {
-            const int e = *reinterpret_cast<const int*>(&sEnt[cb + t]);
-            const float4 ps = sPoison[cb + t];
+            float poison[4];
+            const int e = entryPoisons<CPT>(sEnt, sPoison, cb + t, poison);
             const Vec4 q = lay[e];
-            const float poison[4] = {ps.x, ps.y, ps.z, ps.w};
 #pragma unroll
             for (int c = 0; c < CPT; ++c) {
               const float dx = pi[c].x - (q.x + poison[c]), dy = pi[c].y - q.y, dz = pi[c].z - q.z;
@@ -163,17 +180,28 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
               if (r2 < h2Loose && r2 > 0.0f) mask[c] |= 1u << t;
             }
           }
+          // The next marked pair's loads (its velocity from L1 / L2) are issued before the
+          // current pair term, so that one load is always in flight.
 #pragma unroll
           for (int c = 0; c < CPT; ++c) {
             unsigned mk = take[c] ? mask[c] : 0u;
+            if (!mk) continue;
+            int t = __ffs(int(mk)) - 1;
+            mk &= mk - 1;
+            int2 e = *reinterpret_cast<const int2*>(&sEnt[cb + t]);
+            Vec4 q = lay[e.x];
+            Vec4 w = src.veld[nbase + std::ptrdiff_t(e.y)];
             while (mk) {
-              const int t = __ffs(int(mk)) - 1;
+              t = __ffs(int(mk)) - 1;
               mk &= mk - 1;
-              const int2 e = *reinterpret_cast<const int2*>(&sEnt[cb + t]);
-              const Vec4 q = lay[e.x];
-              const Vec4 w = src.veld[nbase + std::ptrdiff_t(e.y)];
+              e = *reinterpret_cast<const int2*>(&sEnt[cb + t]);
+              const Vec4 qn = lay[e.x];
+              const Vec4 wn = src.veld[nbase + std::ptrdiff_t(e.y)];
               acc[c].add(pi[c], vi[c], q, w, p);
+              q = qn;
+              w = wn;
             }
+            acc[c].add(pi[c], vi[c], q, w, p);
           }
         }
       }
@@ -194,10 +222,9 @@ __global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateV
         const Vec4* lay = sPos + ((kk - kBase) % R) * plane + center;
 #pragma unroll 4
         for (int s = grp.x; s < grp.y; ++s) {
-          const int e = *reinterpret_cast<const int*>(&sEnt[s]);
-          const float4 ps = sPoison[s];
+          float poison[4];
+          const int e = entryPoisons<CPT>(sEnt, sPoison, s, poison);
           const Vec4 q = lay[e];
-          const float poison[4] = {ps.x, ps.y, ps.z, ps.w};
 #pragma unroll
           for (int c = 0; c < CPT; ++c) acc[c].add(pi[c], Vec4{q.x + poison[c], q.y, q.z, q.w}, p);
         }
