@@ -31,8 +31,9 @@ struct NgridTuning {
   // Chunk (a power of two) sorted in shared memory by the global-memory path; 0: from the device.
   int globalChunk = 0;
   // Rounds of odd-even transposition tried on an unsorted tile of lines before the bitonic
-  // network (0: the network only). The environment variable NGRID_CUDA_SORT_ROUNDS overrides it.
-  int transpositionRounds = 0;  // 4 once measured on the device (bench/gpu/probe.sh sort)
+  // network (0: the network only). -1: the environment variable NGRID_CUDA_SORT_ROUNDS, else the
+  // measured default (kDefaultTranspositionRounds in sort_lines.cuh).
+  int transpositionRounds = -1;
 };
 
 std::unique_ptr<NgridBackend> makeNgridBackend(int device);

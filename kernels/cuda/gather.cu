@@ -83,7 +83,7 @@ __device__ __forceinline__ int entryPoisons(const int4* sEnt, const float4* sPoi
 }
 
 template <bool kForces, int CPT, int TI, int TJ>
-__global__ void __launch_bounds__(TI* TJ) gatherTiled(ConstStateView src, StateView dst, GridDims g, int k0, int k1,
+__global__ void __launch_bounds__(TI* TJ, 1) gatherTiled(ConstStateView src, StateView dst, GridDims g, int k0, int k1,
                                                       int kChunk, Program pg, SphParams p, float h2Loose,
                                                       BadFlags* bad, int call) {
   static_assert(CPT >= 1 && CPT <= 4, "cells per thread");

@@ -304,11 +304,17 @@ void LineSorter::configure(const DeviceInfo& dev, const NgridTuning& t) {
     c = std::min(c, t.globalChunk);
   }
   chunk_ = c;
-  if (t.transpositionRounds < 0)
-    throw std::invalid_argument("CUDA backend: transpositionRounds must be >= 0, got " +
-                                std::to_string(t.transpositionRounds));
   rounds_ = t.transpositionRounds;
-  if (const char* env = std::getenv("NGRID_CUDA_SORT_ROUNDS"); env && *env) rounds_ = std::max(0, std::atoi(env));
+  if (rounds_ < 0) {  // automatic: the environment, else the measured default
+    rounds_ = kDefaultTranspositionRounds;
+    if (const char* env = std::getenv("NGRID_CUDA_SORT_ROUNDS"); env && *env) {
+      char* end = nullptr;
+      const long v = std::strtol(env, &end, 10);
+      if (*end || v < 0 || v > 1 << 20)
+        throw std::invalid_argument(std::string("NGRID_CUDA_SORT_ROUNDS must be a count >= 0, got \"") + env + "\"");
+      rounds_ = int(v);
+    }
+  }
   NGRID_CUDA_CHECK(cudaFuncSetAttribute(sortLinesShared<true>, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));
   NGRID_CUDA_CHECK(cudaFuncSetAttribute(sortLinesShared<false>, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));
   NGRID_CUDA_CHECK(cudaFuncSetAttribute(longChunk, cudaFuncAttributeMaxDynamicSharedMemorySize, int(smemOptin_)));

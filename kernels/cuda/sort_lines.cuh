@@ -11,6 +11,10 @@
 
 namespace ngrid::cuda {
 
+// Odd-even transposition rounds tried before the bitonic network when NgridTuning leaves it
+// automatic (bench/gpu/README.md has the measurement).
+constexpr int kDefaultTranspositionRounds = 0;
+
 class LineSorter {
  public:
   void configure(const DeviceInfo& dev, const NgridTuning& t);
