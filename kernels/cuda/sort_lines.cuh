@@ -12,8 +12,9 @@
 namespace ngrid::cuda {
 
 // Odd-even transposition rounds tried before the bitonic network when NgridTuning leaves it
-// automatic (bench/gpu/README.md has the measurement).
-constexpr int kDefaultTranspositionRounds = 0;
+// automatic. Measured on the H100 (bench/gpu/README.md): 16M-particle dam break, maintenance
+// 2.47 ms with the network alone, 0.76 ms with 4 rounds, 0.75 ms with 16.
+constexpr int kDefaultTranspositionRounds = 4;
 
 class LineSorter {
  public:
