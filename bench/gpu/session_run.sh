@@ -4,7 +4,9 @@
 # 2-ranks-on-one-GPU tests, the line-sort rounds A/B, `ngrid bench --backend cuda` (Tables 1 and 2),
 # a stencil sweep at 1M with recall, 1 against 2 ranks on the card, the lattice and largest-N runs
 # of ngrid_gpu_steps, and an ncu listing of one evolving step. Logs under $OUT; summary last.
-# From the project root after `source .device/setup.sh`; carry as bench/device_final.sh says.
+# From the project root after `source .device/setup.sh`, carrying .device, build-h100/ngrid,
+# build-h100/tests/gpu, build-h100/tests/ngrid_mpi_tests, build-h100-repro/tests/gpu and
+# build-h100-repro/tests/ngrid_mpi_tests (build them on the Debian machine: bench/gpu/README.md).
 #   bash bench/gpu/session_run.sh [seconds available, default 570]
 set -u -o pipefail
 O=${OUT:-/tmp/ngrid-out}
