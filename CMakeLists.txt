@@ -135,6 +135,7 @@ add_library(ngrid_core STATIC
   io/collective.cpp
   io/series.cpp
   io/vtk_writer.cpp
+  io/async_writer.cpp
   mpi/comm.cpp
   mpi/collective.cpp
   mpi/slab_decomposition.cpp
@@ -145,7 +146,8 @@ add_library(ngrid_core STATIC
   mpi/slab_solver.cpp
   ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
 target_include_directories(ngrid_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(ngrid_core PUBLIC OpenMP::OpenMP_CXX MPI::MPI_CXX tomlplusplus::tomlplusplus CLI11::CLI11
+find_package(Threads REQUIRED)
+target_link_libraries(ngrid_core PUBLIC Threads::Threads OpenMP::OpenMP_CXX MPI::MPI_CXX tomlplusplus::tomlplusplus CLI11::CLI11
                                         nlohmann_json::nlohmann_json)
 target_compile_definitions(ngrid_core PUBLIC NGRID_HAVE_CUDA=$<BOOL:${NGRID_HAVE_CUDA}>
                                              NGRID_HAVE_NCCL=$<BOOL:${NGRID_HAVE_NCCL}>

@@ -30,6 +30,11 @@ class SnapshotWriter {
   // after each snapshot; a snapshot with a step already in the series replaces it, and drops
   // any later entries (a run continued from a checkpoint).
   virtual void write(const HostState& local, const SnapshotInfo& info) = 0;
+  // The same, for a state the caller no longer needs (a background writer keeps it, uncopied).
+  virtual void write(HostState&& local, const SnapshotInfo& info) { write(static_cast<const HostState&>(local), info); }
+  // Waits for snapshots still being written and rethrows their error (io/async_writer.hpp);
+  // writers that write in the caller's thread have nothing to wait for.
+  virtual void drain() {}
 
   // Collective. After a restart from a checkpoint at `step` in the same output folder: reads
   // the existing time series back (rank 0) and keeps its snapshots up to and including `step`,

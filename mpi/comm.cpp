@@ -6,7 +6,9 @@ namespace ngrid {
 
 MpiSession::MpiSession(int* argc, char*** argv) {
   int provided = 0;
-  if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+  // MPI_THREAD_MULTIPLE for the background snapshot writer (io/async_writer.hpp); with less the
+  // snapshots are written synchronously.
+  if (MPI_Init_thread(argc, argv, MPI_THREAD_MULTIPLE, &provided) != MPI_SUCCESS)
     throw std::runtime_error("MPI_Init_thread failed");
 }
 

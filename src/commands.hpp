@@ -19,6 +19,7 @@ struct RunArgs {
   bool quiet = false;
   std::string transport = "mpi";     // halo transport on several ranks: mpi | nccl
   int minLayers = 0;                 // floor on NZ; 0: 1 on one rank, ranks * rz on several
+  bool syncOutput = false;           // snapshots written in the run's thread, not in the background
   bool noOverlap = false;            // halo exchange first, then every layer (for measurements)
   std::string restart;               // a checkpoint to continue from
 };

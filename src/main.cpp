@@ -62,6 +62,9 @@ int dispatch(int argc, char** argv, const ngrid::Comm& comm, const std::string& 
                   "Floor on the grid's NZ at start and at every re-layout (default: 1 on one rank, ranks x "
                   "stencil.rz on several, so that each Z slab keeps rz layers). Runs with the same floor give "
                   "the same state bit for bit on any number of ranks");
+  run->add_flag("--sync-output", r.syncOutput,
+                "Write snapshots in the run's own thread; by default a writer thread writes each snapshot "
+                "while the run steps on (needs MPI_THREAD_MULTIPLE, else synchronous; summary.json says which)");
   run->add_flag("--no-overlap", r.noOverlap,
                 "Several ranks: finish each halo exchange before computing any layer (to measure what the "
                 "overlap with interior layers hides)");

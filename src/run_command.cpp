@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "diagnostics.hpp"
 #include "io/atomic_file.hpp"
+#include "io/async_writer.hpp"
 #include "io/checkpoint.hpp"
 #include "io/snapshot_writer.hpp"
 #include "mpi/collective.hpp"
@@ -75,10 +76,23 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
   const long total = scene.steps > 0 ? scene.steps : long(std::ceil(scene.endTime / dt - 1e-9));
   const long outputEvery = scene.outputInterval > 0 ? std::max(1L, long(std::llround(scene.outputInterval / dt))) : 0;
 
+  // Snapshots are written in the background while the run steps on (io/async_writer.hpp), unless
+  // --sync-output asks otherwise or MPI lacks MPI_THREAD_MULTIPLE.
   std::unique_ptr<io::SnapshotWriter> writer;
+  io::AsyncSnapshotWriter* background = nullptr;
   collectively(comm, [&] {
-    if (scene.format == "vtk") writer = io::makeVtkWriter(a.out, scene.name, comm);
-    if (scene.format == "hdf5") writer = io::makeHdf5Writer(a.out, scene.name, comm);
+    auto make = [&](const Comm& c) -> std::unique_ptr<io::SnapshotWriter> {
+      if (scene.format == "vtk") return io::makeVtkWriter(a.out, scene.name, c);
+      return io::makeHdf5Writer(a.out, scene.name, c);
+    };
+    if (scene.format != "vtk" && scene.format != "hdf5") return;
+    if (!a.syncOutput && io::backgroundWritesAvailable()) {
+      auto w = std::make_unique<io::AsyncSnapshotWriter>(comm, make);
+      background = w.get();
+      writer = std::move(w);
+    } else {
+      writer = make(comm);
+    }
   });
 
   // Checkpoints: the full state, every checkpoint_interval and on SIGTERM, to OUT/checkpoint.h5
@@ -93,6 +107,8 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
   long lastCheckpoint = -1;
   auto checkpoint = [&] {
     if (!canCheckpoint || lastCheckpoint == sim.step()) return;
+    // The snapshot before it is complete first (and HDF5 is used by one thread at a time).
+    if (writer) writer->drain();
     io::CheckpointData d;
     d.state = sim.fetch();  // gathered on rank 0; the other ranks pass an empty block
     if (!comm.root()) {
@@ -171,10 +187,10 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
     if (snapshot && writer) {
       const io::SnapshotInfo info{sim.step(), sim.time(), scene.sourceText};
       if (many) {
-        const HostState mine = sim.fetchLocal();
-        collectively(comm, [&] { writer->write(mine, info); });
+        HostState mine = sim.fetchLocal();
+        collectively(comm, [&] { writer->write(std::move(mine), info); });
       } else {
-        writer->write(s, info);
+        writer->write(std::move(s), info);
       }
     }
     outputMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -213,12 +229,19 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
     if (outputEvery == 0) output(false);
     // A completed run leaves a checkpoint of its last step too, from which it can be extended.
     if (status == "completed") checkpoint();
+    if (writer) writer->drain();
   } catch (const CollectiveError& e) {
     failed(e);
   } catch (const std::exception& e) {
     if (many) throw;  // not agreed by the other ranks: main aborts them all
     failed(e);
   }
+  // A snapshot still in flight after a failure: waited for, its own error kept if it is the first.
+  if (writer) try {
+      writer->drain();
+    } catch (const std::exception& e) {
+      if (error.empty()) failed(e);
+    }
   takeTimes();
   const double wall = maxOverRanks(comm, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
   // The slowest rank's stage times: the step waits for it.
@@ -244,6 +267,15 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
                    {"samples_per_measurement", scene.recallSamples}};
     j["series"] = seriesJson(series);
     if (writer) j["snapshots"] = writer->files();
+    if (writer)
+      j["snapshot_writes"] =
+          background ? nlohmann::json{{"mode", "background"},
+                                      {"write_ms", background->writeMs()},
+                                      {"waited_ms", background->waitMs()},
+                                      {"note", "write_ms: the writer thread's time on snapshots (rank 0), hidden "
+                                               "behind the steps except waited_ms, the run's time waiting for it"}}
+                     : nlohmann::json{{"mode", "synchronous"},
+                                      {"reason", a.syncOutput ? "--sync-output" : "MPI without MPI_THREAD_MULTIPLE"}};
     j["checkpoint"] = canCheckpoint ? nlohmann::json{{"path", checkpointPath}, {"last_step", lastCheckpoint},
                                                      {"every_steps", checkpointEvery}}
                                     : nlohmann::json{{"disabled", "built without parallel HDF5"}};

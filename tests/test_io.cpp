@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 
+#include "io/async_writer.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/collective.hpp"
@@ -392,6 +393,70 @@ TEST(VtkWriter, AFailedWriteLeavesNoFileThatLooksComplete) {
   removeShared(dir);
 }
 
+// ---- the background writer (io/async_writer.hpp) ----
+
+std::map<std::string, std::string> filesOf(const std::string& dir) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::directory_iterator(dir)) m[e.path().filename().string()] = readText(e.path().string());
+  return m;
+}
+
+TEST(AsyncWriter, WritesTheSameFilesAsTheWriterItWraps) {
+  const Comm c = world();
+  ASSERT_TRUE(io::backgroundWritesAvailable()) << "MPI was not initialised with MPI_THREAD_MULTIPLE";
+  const std::string syncDir = sharedDir("async_ref"), asyncDir = sharedDir("async_bg");
+  std::vector<TestGrid> grids;
+  for (unsigned seed : {1u, 2u, 3u}) grids.emplace_back(c.size, seed);
+  {
+    auto ref = io::makeVtkWriter(syncDir, "snap", c);
+    io::AsyncSnapshotWriter bg(c, [&](const Comm& d) { return io::makeVtkWriter(asyncDir, "snap", d); });
+    for (long i = 0; i < 3; ++i) {
+      ref->write(grids[std::size_t(i)].block(c.rank), {10 * i, 0.01 * double(i), "[scene]\n"});
+      HostState mine = grids[std::size_t(i)].block(c.rank);
+      bg.write(std::move(mine), {10 * i, 0.01 * double(i), "[scene]\n"});  // returns before the file is written
+    }
+    bg.drain();
+    EXPECT_EQ(bg.files(), ref->files());
+    EXPECT_GT(bg.writeMs(), 0.0);
+  }
+  MPI_Barrier(c.comm);
+  if (c.root()) {
+    const auto a = filesOf(syncDir), b = filesOf(asyncDir);
+    EXPECT_EQ(a.size(), std::size_t(c.size == 1 ? 4 : 3 * (c.size + 1) + 1));
+    ASSERT_EQ(a.size(), b.size());
+    for (const auto& [name, text] : a) {
+      ASSERT_TRUE(b.count(name)) << name << " missing from the background writer's folder";
+      EXPECT_TRUE(b.at(name) == text) << name << " differs";
+    }
+    expectVtpHolds(asyncDir + "/" + (c.size == 1 ? "snap_00000020.vtp" : "snap_00000020_r0.vtp"), grids[2].block(0));
+  }
+  removeShared(syncDir);
+  removeShared(asyncDir);
+}
+
+TEST(AsyncWriter, AFailedBackgroundWriteSurfacesAtTheNextCallOnEveryRank) {
+  const Comm c = world();
+  ASSERT_TRUE(io::backgroundWritesAvailable()) << "MPI was not initialised with MPI_THREAD_MULTIPLE";
+  const std::string dir = sharedDir("async_fail");
+  const TestGrid g(c.size);
+  io::AsyncSnapshotWriter w(c, [&](const Comm& d) { return io::makeVtkWriter(dir, "snap", d); });
+  w.write(g.block(c.rank), {1, 0.001, ""});
+  w.drain();
+  // The folder disappears under the writer: the next write fails in the writer thread, and the
+  // call after it says so.
+  MPI_Barrier(c.comm);
+  if (c.root()) fs::remove_all(dir);
+  MPI_Barrier(c.comm);
+  w.write(g.block(c.rank), {2, 0.002, ""});
+  expectThrowWith([&] { w.drain(); }, "cannot create");
+  // Reported once: a second drain has nothing to report; the next write fails again (no folder).
+  w.drain();
+  expectThrowWith([&] { w.write(g.block(c.rank), {3, 0.003, ""}), w.drain(); }, "cannot create");
+  MPI_Barrier(c.comm);
+  if (c.root()) EXPECT_FALSE(fs::exists(dir));
+  removeShared(dir);
+}
+
 #if NGRID_HAVE_HDF5
 
 namespace {
@@ -578,6 +643,35 @@ TEST(Hdf5Writer, EveryRankWritesItsRowsAndEveryValueReadsBack) {
     expectSnapshotHolds(dir + "/snap_00000007.h5", Expected(g.all), 7, 0.0123, scene);
     EXPECT_TRUE(leftovers(dir).empty());
     EXPECT_EQ(w->files(), (std::vector<std::string>{"snap_00000007.h5", "snap_00000007.xmf", "snap.xmf"}));
+  }
+  removeShared(dir);
+}
+
+// The parallel HDF5 writer driven from the background writer's thread, on its duplicate
+// communicator, while this thread makes MPI calls of its own on the world communicator.
+TEST(Hdf5Writer, WritesFromTheBackgroundThreadWhileTheRunTalks) {
+  const Comm c = world();
+  ASSERT_TRUE(io::backgroundWritesAvailable()) << "MPI was not initialised with MPI_THREAD_MULTIPLE";
+  const std::string dir = sharedDir("h5_async");
+  const TestGrid g(c.size), h(c.size, 9);
+  const std::string scene = "# async\n";
+  {
+    io::AsyncSnapshotWriter w(c, [&](const Comm& d) { return io::makeHdf5Writer(dir, "snap", d); });
+    w.write(g.block(c.rank), {5, 0.005, scene});
+    double sum = 0;
+    for (int i = 0; i < 200; ++i) sum += sumOverRanks(c, 1.0);  // the run's own collectives meanwhile
+    EXPECT_EQ(sum, 200.0 * c.size);
+    w.write(h.block(c.rank), {6, 0.006, scene});
+    w.drain();
+    if (c.root())
+      EXPECT_EQ(w.files(), (std::vector<std::string>{"snap_00000005.h5", "snap_00000005.xmf", "snap_00000006.h5",
+                                                     "snap_00000006.xmf", "snap.xmf"}));
+  }
+  MPI_Barrier(c.comm);
+  if (c.root()) {
+    expectSnapshotHolds(dir + "/snap_00000005.h5", Expected(g.all), 5, 0.005, scene);
+    expectSnapshotHolds(dir + "/snap_00000006.h5", Expected(h.all), 6, 0.006, scene);
+    EXPECT_TRUE(leftovers(dir).empty());
   }
   removeShared(dir);
 }
