@@ -7,7 +7,9 @@
 #include <cuda_runtime.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -71,6 +73,19 @@ TEST(MpiGpu, NcclTransportExchangesWithItselfOnOneGpu) {
     EXPECT_TRUE(ga == a) << "round " << round << ": first message differs";
     EXPECT_TRUE(gb == b) << "round " << round << ": second message differs";
   }
+  // What one such exchange costs through NCCL on this card (a measurement, not a check): the
+  // median of 21 rounds after the two above.
+  std::vector<double> ms;
+  for (int round = 0; round < 21; ++round) {
+    const double t0 = MPI_Wtime();
+    t->start(ch);
+    t->wait(ch);
+    ms.push_back(1e3 * (MPI_Wtime() - t0));
+  }
+  std::sort(ms.begin(), ms.end());
+  if (w.root())
+    std::printf("[nccl self exchange] 2 x %zu bytes each way on one GPU: median %.4f ms (min %.4f)\n", bytes,
+                ms[ms.size() / 2], ms.front());
 }
 
 TEST(MpiGpu, NcclTransportRefusesMoreRanksThanGpus) {
