@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
+#include <string>
 
 #include "mpi/collective.hpp"
 
@@ -28,7 +30,11 @@ AsyncSnapshotWriter::AsyncSnapshotWriter(const Comm& comm,
   MPI_Comm_dup(comm.comm, &comm_.comm);
   try {
     inner_ = makeInner(comm_);
+    // One thread for the writer's life, started here (the caller agrees on construction across
+    // ranks), so that handing a snapshot over later cannot fail on one rank alone.
+    thread_ = std::thread([this] { work(); });
   } catch (...) {
+    inner_.reset();
     MPI_Comm_free(&comm_.comm);
     throw;
   }
@@ -39,16 +45,57 @@ AsyncSnapshotWriter::~AsyncSnapshotWriter() {
     drain();
   } catch (const std::exception& e) {
     // Reached only when the run is already ending on another error.
-    std::fprintf(stderr, "[ngrid] snapshot write failed: %s\n", e.what());
+    std::fprintf(stderr, "[ngrid] %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "[ngrid] a background snapshot write failed\n");
   }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
   inner_.reset();
-  MPI_Comm_free(&comm_.comm);
+  // Collective in principle: skipped while an exception unwinds one rank towards MPI_Abort.
+  if (std::uncaught_exceptions() == 0) MPI_Comm_free(&comm_.comm);
+}
+
+void AsyncSnapshotWriter::work() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stop_ || busy_; });
+    if (!busy_) return;  // stopped with nothing to write
+    lock.unlock();
+    const auto t0 = std::chrono::steady_clock::now();
+    std::exception_ptr failure;
+    try {
+      collectively(comm_, [&] { inner_->write(pending_, info_); });
+    } catch (const CollectiveError& e) {
+      failure = std::make_exception_ptr(CollectiveError(context() + e.what()));
+    } catch (const std::exception& e) {
+      failure = std::make_exception_ptr(std::runtime_error(context() + e.what()));
+    } catch (...) {
+      failure = std::make_exception_ptr(std::runtime_error(context() + "unknown error"));
+    }
+    pending_ = HostState{};
+    const double ms = msSince(t0);
+    lock.lock();
+    writeMs_ += ms;
+    error_ = failure;
+    busy_ = false;
+    done_.notify_all();
+  }
+}
+
+std::string AsyncSnapshotWriter::context() const {
+  return "snapshot of step " + std::to_string(info_.step) + " (written in the background): ";
 }
 
 void AsyncSnapshotWriter::drain() {
-  if (thread_.joinable()) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (busy_) {
     const auto t0 = std::chrono::steady_clock::now();
-    thread_.join();
+    done_.wait(lock, [this] { return !busy_; });
     waitMs_ += msSince(t0);
   }
   if (error_) {
@@ -58,31 +105,50 @@ void AsyncSnapshotWriter::drain() {
   }
 }
 
-void AsyncSnapshotWriter::start() {
-  thread_ = std::thread([this] {
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
-      collectively(comm_, [&] { inner_->write(pending_, info_); });
-    } catch (...) {
-      error_ = std::current_exception();
-    }
-    pending_ = HostState{};
-    writeMs_ += msSince(t0);
-  });
+void AsyncSnapshotWriter::handOver(HostState&& state, SnapshotInfo&& info, bool failed, const std::string& why) {
+  // Every rank hands its part over, or none does: the writer threads meet in collective writes.
+  // (The thread is idle here, so this thread may use the duplicate communicator.)
+  if (comm_.size > 1 && anyRank(comm_, failed))
+    throw CollectiveError("snapshot of step " + std::to_string(info.step) +
+                          " not handed to the background writer on every rank" + (failed ? ": " + why : std::string()));
+  if (failed) throw std::runtime_error("snapshot of step " + std::to_string(info.step) + ": " + why);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_ = std::move(state);
+    info_ = std::move(info);
+    busy_ = true;
+  }
+  wake_.notify_all();
 }
 
 void AsyncSnapshotWriter::write(const HostState& local, const SnapshotInfo& info) {
   drain();
-  pending_ = local;
-  info_ = info;
-  start();
+  HostState s;
+  SnapshotInfo in;
+  bool failed = false;
+  std::string why;
+  try {
+    s = local;
+    in = info;
+  } catch (const std::exception& e) {
+    failed = true;
+    why = e.what();
+  }
+  handOver(std::move(s), std::move(in), failed, why);
 }
 
 void AsyncSnapshotWriter::write(HostState&& local, const SnapshotInfo& info) {
   drain();
-  pending_ = std::move(local);
-  info_ = info;
-  start();
+  SnapshotInfo in;
+  bool failed = false;
+  std::string why;
+  try {
+    in = info;
+  } catch (const std::exception& e) {
+    failed = true;
+    why = e.what();
+  }
+  handOver(std::move(local), std::move(in), failed, why);
 }
 
 void AsyncSnapshotWriter::continueSeries(long step) {
@@ -91,8 +157,18 @@ void AsyncSnapshotWriter::continueSeries(long step) {
 }
 
 std::vector<std::string> AsyncSnapshotWriter::files() const {
-  const_cast<AsyncSnapshotWriter*>(this)->drain();
-  return inner_->files();
+  std::lock_guard<std::mutex> lock(mutex_);
+  return busy_ ? std::vector<std::string>{} : inner_->files();
+}
+
+double AsyncSnapshotWriter::writeMs() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return writeMs_;
+}
+
+double AsyncSnapshotWriter::waitMs() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return waitMs_;
 }
 
 }  // namespace ngrid::io

@@ -77,3 +77,9 @@ if(NGRID_HAVE_HDF5)
   add_test(NAME sigterm_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sigterm_checkpoint.sh $<TARGET_FILE:ngrid>)
   set_tests_properties(sigterm_checkpoint PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" TIMEOUT 120)
 endif()
+
+# A snapshot that fails in the background writer fails the run, on 1 rank and on 2.
+add_test(NAME background_write_failure
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/background_write_failure.sh $<TARGET_FILE:ngrid> "${MPIEXEC_EXECUTABLE}")
+set_tests_properties(background_write_failure PROPERTIES LABELS mpi TIMEOUT 300 PROCESSORS 2
+  ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
