@@ -105,9 +105,18 @@ void AsyncSnapshotWriter::drain() {
   }
 }
 
-void AsyncSnapshotWriter::handOver(HostState&& state, SnapshotInfo&& info, bool failed, const std::string& why) {
+void AsyncSnapshotWriter::handOver(HostState&& state, const SnapshotInfo& info, std::string why) {
+  SnapshotInfo in;
+  if (why.empty()) {
+    try {
+      in = info;
+    } catch (const std::exception& e) {
+      why = std::string("copying the snapshot's metadata: ") + e.what();
+    }
+  }
   // Every rank hands its part over, or none does: the writer threads meet in collective writes.
   // (The thread is idle here, so this thread may use the duplicate communicator.)
+  const bool failed = !why.empty();
   if (comm_.size > 1 && anyRank(comm_, failed))
     throw CollectiveError("snapshot of step " + std::to_string(info.step) +
                           " not handed to the background writer on every rank" + (failed ? ": " + why : std::string()));
@@ -115,7 +124,7 @@ void AsyncSnapshotWriter::handOver(HostState&& state, SnapshotInfo&& info, bool 
   {
     std::lock_guard<std::mutex> lock(mutex_);
     pending_ = std::move(state);
-    info_ = std::move(info);
+    info_ = std::move(in);
     busy_ = true;
   }
   wake_.notify_all();
@@ -124,31 +133,18 @@ void AsyncSnapshotWriter::handOver(HostState&& state, SnapshotInfo&& info, bool 
 void AsyncSnapshotWriter::write(const HostState& local, const SnapshotInfo& info) {
   drain();
   HostState s;
-  SnapshotInfo in;
-  bool failed = false;
   std::string why;
   try {
     s = local;
-    in = info;
   } catch (const std::exception& e) {
-    failed = true;
-    why = e.what();
+    why = std::string("copying the state: ") + e.what();
   }
-  handOver(std::move(s), std::move(in), failed, why);
+  handOver(std::move(s), info, why);
 }
 
 void AsyncSnapshotWriter::write(HostState&& local, const SnapshotInfo& info) {
   drain();
-  SnapshotInfo in;
-  bool failed = false;
-  std::string why;
-  try {
-    in = info;
-  } catch (const std::exception& e) {
-    failed = true;
-    why = e.what();
-  }
-  handOver(std::move(local), std::move(in), failed, why);
+  handOver(std::move(local), info, "");
 }
 
 void AsyncSnapshotWriter::continueSeries(long step) {

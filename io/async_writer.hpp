@@ -48,7 +48,8 @@ class AsyncSnapshotWriter final : public SnapshotWriter {
 
  private:
   void work();
-  void handOver(HostState&& state, SnapshotInfo&& info, bool failed, const std::string& why);
+  // Copies `info` and hands both over, on every rank or (with `why` set on any rank) on none.
+  void handOver(HostState&& state, const SnapshotInfo& info, std::string why);
   std::string context() const;
 
   Comm comm_;  // the duplicate, used by the writer thread (and by this one while it is idle)
