@@ -266,8 +266,8 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
                    {"measurements", recallCount},
                    {"samples_per_measurement", scene.recallSamples}};
     j["series"] = seriesJson(series);
-    if (writer) j["snapshots"] = writer->files();
-    if (writer)
+    if (writer) {
+      j["snapshots"] = writer->files();
       j["snapshot_writes"] =
           background ? nlohmann::json{{"mode", "background"},
                                       {"write_ms", background->writeMs()},
@@ -276,6 +276,7 @@ int runCommand(const RunArgs& a, const Comm& comm, const std::string& commandLin
                                                "behind the steps except waited_ms, the run's time waiting for it"}}
                      : nlohmann::json{{"mode", "synchronous"},
                                       {"reason", a.syncOutput ? "--sync-output" : "MPI without MPI_THREAD_MULTIPLE"}};
+    }
     j["checkpoint"] = canCheckpoint ? nlohmann::json{{"path", checkpointPath}, {"last_step", lastCheckpoint},
                                                      {"every_steps", checkpointEvery}}
                                     : nlohmann::json{{"disabled", "built without parallel HDF5"}};
