@@ -7,13 +7,13 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <map>
 #include <string>
 #include <tuple>
 #include <unordered_map>
 #include <vector>
 
+#include "bench/scene_outputs.hpp"
 #include "src/recall.hpp"
 #include "src/simulation.hpp"
 
@@ -27,42 +27,30 @@ int slot(int di, int dj, int dk) { return (dk + R) * W * W + (dj + R) * W + (di 
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
-  std::vector<std::string> sets;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (!std::strcmp(argv[i], "--set")) sets.push_back(argv[++i]);
-  Scene sc = defaultScene(sets);
+  Scene sc = defaultScene(bench::setOverrides(argc, argv));
   Simulation sim(sc, SimulationOptions{});
-  const long every = std::max(1L, long(std::llround(sc.outputInterval / sim.physics().dt)));
-  const long total = long(std::ceil(sc.endTime / sim.physics().dt));
   std::vector<double> hist(std::size_t(W) * W * W, 0.0);
   double pairs = 0;
-  int outputs = 0;
-  for (;;) {
-    if (sim.step() % every == 0 || sim.step() == total) {
-      const HostState s = sim.fetch();
-      std::vector<std::uint32_t> ids;
-      std::unordered_map<std::uint32_t, std::size_t> cellOf;
-      for (std::size_t c = 0; c < s.size(); ++c)
-        if (s.id[c] < s.nReal) ids.push_back(s.id[c]), cellOf[s.id[c]] = c;
-      const auto nb = exactNeighbourIds(s, sim.params().h, ids);
-      const GridDims g = s.dims;
-      auto ijk = [&](std::size_t c) {
-        return std::make_tuple(int(c % g.nx), int((c / g.nx) % g.ny), int(c / (std::size_t(g.nx) * g.ny)));
-      };
-      for (std::size_t a = 0; a < ids.size(); ++a) {
-        const auto [i, j, k] = ijk(cellOf[ids[a]]);
-        for (std::uint32_t n : nb[a]) {
-          const auto [i2, j2, k2] = ijk(cellOf[n]);
-          const int di = i2 - i, dj = j2 - j, dk = k2 - k;
-          pairs += 1;
-          if (std::abs(di) <= R && std::abs(dj) <= R && std::abs(dk) <= R) hist[std::size_t(slot(di, dj, dk))] += 1;
-        }
+  const int outputs = bench::forEachOutput(sim, sc, [&](const HostState& s) {
+    std::vector<std::uint32_t> ids;
+    std::unordered_map<std::uint32_t, std::size_t> cellOf;
+    for (std::size_t c = 0; c < s.size(); ++c)
+      if (s.id[c] < s.nReal) ids.push_back(s.id[c]), cellOf[s.id[c]] = c;
+    const auto nb = exactNeighbourIds(s, sim.params().h, ids);
+    const GridDims g = s.dims;
+    auto ijk = [&](std::size_t c) {
+      return std::make_tuple(int(c % g.nx), int((c / g.nx) % g.ny), int(c / (std::size_t(g.nx) * g.ny)));
+    };
+    for (std::size_t a = 0; a < ids.size(); ++a) {
+      const auto [i, j, k] = ijk(cellOf[ids[a]]);
+      for (std::uint32_t n : nb[a]) {
+        const auto [i2, j2, k2] = ijk(cellOf[n]);
+        const int di = i2 - i, dj = j2 - j, dk = k2 - k;
+        pairs += 1;
+        if (std::abs(di) <= R && std::abs(dj) <= R && std::abs(dk) <= R) hist[std::size_t(slot(di, dj, dk))] += 1;
       }
-      ++outputs;
     }
-    if (sim.step() >= total) break;
-    sim.advance();
-  }
+  });
   // Symmetric offsets ranked by the neighbours they held (s and -s together, so that the chosen
   // set is a valid stencil); the centre holds none (self is not a neighbour) but is always taken.
   struct Off {

@@ -6,10 +6,10 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
+#include "bench/scene_outputs.hpp"
 #include "src/grid_layout.hpp"
 #include "src/recall.hpp"
 #include "src/simulation.hpp"
@@ -19,31 +19,19 @@ using namespace ngrid;
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
-  std::vector<std::string> sets;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (!std::strcmp(argv[i], "--set")) sets.push_back(argv[++i]);
   const std::vector<StencilSpec> specs = {{2, 2, 2, true}, {2, 2, 4, true}, {3, 3, 4, true}, {3, 3, 4, false},
                                           {4, 4, 4, true}, {5, 5, 4, true}};
-  Scene sc = defaultScene(sets);
+  Scene sc = defaultScene(bench::setOverrides(argc, argv));
   Simulation sim(sc, SimulationOptions{});
-  const long every = std::max(1L, long(std::llround(sc.outputInterval / sim.physics().dt)));
-  const long total = long(std::ceil(sc.endTime / sim.physics().dt));
   std::vector<double> worst(specs.size(), 1.0), last(specs.size(), 1.0), sum(specs.size(), 0.0);
-  int outputs = 0;
-  for (;;) {
-    if (sim.step() % every == 0 || sim.step() == total) {
-      const HostState s = sim.fetch();
-      for (std::size_t i = 0; i < specs.size(); ++i) {
-        const double r = measureRecall(s, buildStencil(specs[i]), sim.params().h, sc.recallSamples).recall;
-        worst[i] = std::min(worst[i], r);
-        last[i] = r;
-        sum[i] += r;
-      }
-      ++outputs;
+  const int outputs = bench::forEachOutput(sim, sc, [&](const HostState& s) {
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      const double r = measureRecall(s, buildStencil(specs[i]), sim.params().h, sc.recallSamples).recall;
+      worst[i] = std::min(worst[i], r);
+      last[i] = r;
+      sum[i] += r;
     }
-    if (sim.step() >= total) break;
-    sim.advance();
-  }
+  });
   std::printf("scene %s, %u particles, %ld steps, %d outputs, %zu re-layouts taken or tried\n\n", sc.name.c_str(),
               sim.particles(), sim.step(), outputs, sim.relayouts().size());
   std::printf("| stencil (rx, ry, rz) | cells | scene, worst output | scene, mean | scene, end | jittered lattice | uniform random | Gaussian clusters |\n");
