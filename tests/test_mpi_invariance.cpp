@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <random>
 
 #include "mpi/slab_solver.hpp"
 #include "src/scene.hpp"
@@ -96,32 +95,16 @@ TEST(MpiInvariance, AStirredFluidWhoseParticlesCrossSlabsStaysBitIdentical) {
   // other across slab boundaries every few steps, so the merges run; the state goes in by restore().
   const Comm c = test::world();
   const Scene sc = smallDefaultDam({"grid.relayout_check_every=0"});
-  HostState stirred;
-  auto stir = [&](Simulation& sim) {
-    HostState g = sim.fetch();
-    if (sim.comm().root()) {
-      std::mt19937 rng(11);
-      std::uniform_real_distribution<float> jitter(-0.3f, 0.3f), v(-2.0f, 2.0f);
-      for (std::size_t i = 0; i < g.size(); ++i)
-        if (g.id[i] < g.nReal) {
-          g.posp[i].z += jitter(rng) * float(sc.spacing);
-          g.veld[i].x += v(rng);
-          g.veld[i].y += v(rng);
-          g.veld[i].z += v(rng);
-        }
-    }
-    sim.restore(0, 0, 5, g);
-  };
   const int steps = 80;
   Simulation sim(sc, test::distributedOptions(c, kMinLayers));
-  stir(sim);
+  test::stir(sim, sc.spacing);
   for (int i = 0; i < steps; ++i) sim.advance();
   const HostState distributed = sim.fetch();
   const long long rounds = sim.slabSolver()->takeCounters().zsort.rounds;
   if (c.size > 1) EXPECT_GT(rounds, 0);
   if (!c.root()) return;
   Simulation ref(sc, test::referenceOptions(kMinLayers));
-  stir(ref);
+  test::stir(ref, sc.spacing);
   for (int i = 0; i < steps; ++i) ref.advance();
   EXPECT_TRUE(test::sameState(distributed, ref.fetch()));
 }

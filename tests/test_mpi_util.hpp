@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <random>
 #include <unordered_map>
 
 #include "mpi/comm.hpp"
@@ -76,6 +77,25 @@ inline SimulationOptions referenceOptions(int minLayers) {
   o.backend = "cpu";
   o.minLayers = minLayers;
   return o;
+}
+
+// A fluid stirred: rank 0's gathered state gets z jittered by up to 0.3 spacings and up to 2 m/s
+// added to each velocity component (fixed seed), and goes back in through restore(), so that
+// particles overtake each other in z and cross slab boundaries. Collective.
+inline void stir(Simulation& sim, double spacing) {
+  HostState g = sim.fetch();
+  if (sim.comm().root()) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> jitter(-0.3f, 0.3f), v(-2.0f, 2.0f);
+    for (std::size_t i = 0; i < g.size(); ++i)
+      if (g.id[i] < g.nReal) {
+        g.posp[i].z += jitter(rng) * float(spacing);
+        g.veld[i].x += v(rng);
+        g.veld[i].y += v(rng);
+        g.veld[i].z += v(rng);
+      }
+  }
+  sim.restore(0, 0, 5, g);
 }
 
 }  // namespace ngrid::test

@@ -46,19 +46,7 @@ TEST(MpiZSort, EveryGlobalPillarIsSortedAfterMaintenanceEveryStep) {
   // particles overtake each other in z and cross the slab boundaries.
   const Scene sc = defaultScene({"physics.spacing=0.025", "grid.relayout_check_every=0"});
   Simulation sim(sc, test::distributedOptions(c, 12));
-  {
-    HostState g = sim.fetch();
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<float> jitter(-0.3f, 0.3f), stir(-2.0f, 2.0f);
-    for (std::size_t i = 0; i < g.size(); ++i)
-      if (g.id[i] < g.nReal) {
-        g.posp[i].z += jitter(rng) * float(sc.spacing);
-        g.veld[i].x += stir(rng);
-        g.veld[i].y += stir(rng);
-        g.veld[i].z += stir(rng);
-      }
-    sim.restore(0, 0, 5, g);
-  }
+  test::stir(sim, sc.spacing);
   SlabSolver& s = *sim.slabSolver();
   std::unordered_map<std::uint32_t, int> owner;
   long long crossings = 0, rounds = 0;
