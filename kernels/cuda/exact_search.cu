@@ -268,14 +268,146 @@ void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, con
   NGRID_CUDA_CHECK_LAUNCH("interactQueued (exact grid)");
 }
 
+// The WCSPH interaction with batched lists, a warp per 32 cells (WarpShape<Rows>). The warp scans
+// the bins of its cells' box once, 32 entries at a time: the entries within reach of the box go to
+// shared memory, and every lane marks those within reach of its own particle (a mask of 32 bits).
+// Then each lane on its own opens its marked entries, tests their cells against the support and
+// appends the neighbours to its list (a ring of PairList slots in shared memory), until the chunk is
+// done or its list is full; when some lane's list is full, every lane sums half a list's worth.
+// So the warp votes once per chunk of entries and once per half list, not per entry and per pair as
+// interactQueued does, and the pair terms still run with nearly every lane busy. Each lane adds its
+// neighbours in the order the scan found them: the search's order, the CPU's (kernels/cpu_exact.cpp).
+template <int PairList, int Rows>
+__global__ void __launch_bounds__(kQueueWarps * 32)
+    interactBatched(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
+                    const SearchEntry* entries, const std::uint32_t* binStart, SphParams p, float h2Push,
+                    unsigned* maxima) {
+  static_assert((PairList & (PairList - 1)) == 0 && PairList >= 2 * kMaxBrickCells, "a power of two, two bricks");
+  __shared__ float4 chunkLo[kQueueWarps][32], chunkHi[kQueueWarps][32];
+  __shared__ std::uint32_t pairQ[kQueueWarps][PairList][32];
+  __shared__ float scratch[kMaximaScratchFloats];
+  const int warp = int(threadIdx.x >> 5), lane = int(threadIdx.x & 31u);
+  const std::size_t w = std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp);
+  std::size_t c = 0;
+  const bool inside = w < warps && WarpShape<Rows>::cell(g, k0, w, lane, c);
+  Vec4 pa{0, 0, 0, 0}, va{0, 0, 0, 0};
+  std::uint32_t id = 0xffffffffu;
+  if (inside) {
+    pa = src.posp[c];
+    va = src.veld[c];
+    id = src.id[c];
+  }
+  const bool active = id < p.nReal;
+  const bool fluid = isFluid(id, p);
+  StepMaxima m;
+  WcsphAccumulator acc;
+  if (__any_sync(kFull, active)) {
+    const float inf = __int_as_float(0x7f800000);
+    const float wlx = warpMin(active ? pa.x : inf), wly = warpMin(active ? pa.y : inf),
+                wlz = warpMin(active ? pa.z : inf);
+    const float whx = warpMax(active ? pa.x : -inf), why = warpMax(active ? pa.y : -inf),
+                whz = warpMax(active ? pa.z : -inf);
+    float4* lo = chunkLo[warp];
+    float4* hi = chunkHi[warp];
+    std::uint32_t* qp = &pairQ[warp][0][lane];
+    const std::uint32_t self = std::uint32_t(c);
+    // A listed neighbour: its cell, and in the top bit whether it is a boundary particle (the entry's
+    // masks say so), so that the pair terms need no load of its id: they ask only fluid or boundary,
+    // and a stand-in id of that kind gives them the same answers (the same bits).
+    constexpr std::uint32_t kBoundaryBit = 0x80000000u;
+    const std::uint32_t fluidId = 0, boundaryId = p.nFluid;
+    int head = 0, tail = 0;  // the list: [head, tail), slots modulo PairList
+    auto sum = [&](int upTo) {
+      for (const int stop = head + min(tail - head, upTo); head < stop; ++head) {
+        const std::uint32_t q = qp[(head & (PairList - 1)) * 32];
+        const std::uint32_t j = q & ~kBoundaryBit;
+        const Vec4 pb = src.posp[j], vb = src.veld[j];
+        const std::uint32_t idb = (q & kBoundaryBit) ? boundaryId : fluidId;
+        if (fluid) acc.addFluid(pa, va, pb, vb, idb, p);
+        else acc.addBoundary(pa, va, pb, vb, idb, p);
+      }
+    };
+
+    const BinWindow bw = binWindow(spec, wlx, wly, wlz, whx, why, whz);
+    for (int z = bw.z0; z <= bw.z1; ++z)
+      for (int y = bw.y0; y <= bw.y1; ++y) {
+        const std::uint32_t e0 = binStart[spec.binIndex(bw.x0, y, z)], e1 = binStart[spec.binIndex(bw.x1, y, z) + 1];
+        for (std::uint32_t base = e0; base < e1; base += 32) {
+          const std::uint32_t e = base + std::uint32_t(lane);
+          bool near = false;
+          if (e < e1) {
+            const SearchEntry en = entries[e];
+            near = boxDistance2(wlx, wly, wlz, whx, why, whz, en) < spec.reach2;
+            lo[lane] = make_float4(en.lo.x, en.lo.y, en.lo.z, en.lo.w);
+            hi[lane] = make_float4(en.hi.x, en.hi.y, en.hi.z, en.hi.w);
+          }
+          const unsigned ballot = __ballot_sync(kFull, near);
+          __syncwarp();
+          // The chunk's entries within reach of this lane's particle.
+          unsigned mine = 0;
+          if (active)
+            for (unsigned b = ballot; b; b &= b - 1) {
+              const int t = __ffs(int(b)) - 1;
+              const float4 l = lo[t], u = hi[t];
+              const float gx = axisGap(pa.x, pa.x, l.x, u.x), gy = axisGap(pa.y, pa.y, l.y, u.y),
+                          gz = axisGap(pa.z, pa.z, l.z, u.z);
+              if (gx * gx + gy * gy + gz * gz < spec.reach2) mine |= 1u << t;
+            }
+          // Open them, a lane at its own pace, into its list; sum half a list when one is full.
+          std::uint32_t cells = 0, first = 0, fluidMask = 0;
+          for (;;) {
+            while (tail - head < PairList && (cells | mine)) {
+              if (!cells) {
+                const int t = __ffs(int(mine)) - 1;
+                mine &= mine - 1;
+                first = __float_as_uint(lo[t].w);
+                const std::uint32_t masks = __float_as_uint(hi[t].w);
+                fluidMask = masks >> 16;
+                cells = fluid ? (masks & 0xffffu) : fluidMask;
+                continue;
+              }
+              const int t = __ffs(int(cells)) - 1;
+              cells &= cells - 1;
+              const std::uint32_t j = first + std::uint32_t(t);
+              if (j == self) continue;
+              const Vec4 pb = src.posp[j];
+              const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+              if (dx * dx + dy * dy + dz * dz < h2Push) {
+                qp[(tail & (PairList - 1)) * 32] = j | (((fluidMask >> t) & 1u) ? 0u : kBoundaryBit);
+                ++tail;
+              }
+            }
+            if (!__any_sync(kFull, (cells | mine) != 0)) break;
+            sum(PairList / 2);
+          }
+          __syncwarp();  // every lane is done with the chunk before the next overwrites it
+        }
+      }
+    sum(PairList);
+  }
+  if (inside) res[c] = finishInteraction(acc, va, id, p, m);
+  blockMaxima(m, scratch, maxima);
+}
+
+template <int PairList, int Rows>
+void launchBatched(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
+                   const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
+                   unsigned* maxima, cudaStream_t st) {
+  const std::size_t warps = WarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
+  const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
+  interactBatched<PairList, Rows>
+      <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
+  NGRID_CUDA_CHECK_LAUNCH("interactBatched (exact grid)");
+}
+
 }  // namespace
 
 void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
   dev_ = dev;
   tiled_ = gather != "direct";
-  if (gather == "tiled") variant_ = Variant::Row;
-  else if (gather == "tiled1") variant_ = Variant::RowLarge;
-  else if (gather == "tiled4") variant_ = Variant::Block;
+  if (gather == "tiled") variant_ = Variant::Batched;
+  else if (gather == "tiled1") variant_ = Variant::BatchedLarge;
+  else if (gather == "tiled4") variant_ = Variant::Queued;
   else if (gather != "direct")
     throw std::invalid_argument("gpu.gather must be tiled, tiled1, tiled4 or direct, got \"" + gather + "\"");
 }
@@ -360,12 +492,12 @@ void ExactGather::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
   // build contracts to FMA) drops a pair that the pair term's own test keeps.
   const float h2Push = p.h2 * (1.0f + 1e-4f);
   switch (variant_) {
-    case Variant::RowLarge:
-      return launchQueued<16, 32, 1>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
-    case Variant::Block:
+    case Variant::BatchedLarge:
+      return launchBatched<64, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+    case Variant::Queued:
       return launchQueued<8, 16, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
     default:
-      return launchQueued<8, 16, 1>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      return launchBatched<32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
   }
 }
 
