@@ -25,8 +25,8 @@ NAMES = {
     "dsph": "DualSPHysics 5.4",
     "grid": "ngrid, exact grid",
     "grid-direct": "ngrid, exact grid (thread per cell)",
-    "grid-tiled1": "ngrid, exact grid (queues 16/32)",
-    "grid-tiled4": "ngrid, exact grid (8x4 warps)",
+    "grid-tiled1": "ngrid, exact grid (batched lists of 64)",
+    "grid-tiled4": "ngrid, exact grid (the previous warp queues)",
     "uniform": "ngrid, comparator (cell list)",
     "stencil": "ngrid, paper's stencil",
 }
@@ -90,12 +90,13 @@ def main():
     print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
     for dp in sorted(runs, key=float, reverse=True):
         base = runs[dp].get("dsph", {}).get("per_sim_s")
-        for code in ("dsph", "grid", "grid-tiled1", "grid-tiled4", "grid-direct", "stencil", "uniform"):
+        known = ("dsph", "grid", "grid-tiled1", "grid-tiled4", "grid-direct", "stencil", "uniform")
+        for code in known + tuple(sorted(c for c in runs[dp] if c not in known)):
             r = runs[dp].get(code)
             if not r:
                 continue
             speed = base / r["per_sim_s"] if base and r["per_sim_s"] else None
-            print(f"| {dp} | {NAMES[code]} | {fmt(r['particles'], ',')} | {r['steps']} | {fmt(r['ms'], '.3f')} | "
+            print(f"| {dp} | {NAMES.get(code, 'ngrid, ' + code)} | {fmt(r['particles'], ',')} | {r['steps']} | {fmt(r['ms'], '.3f')} | "
                   f"{fmt(r['per_sim_s'], '.1f')} | {fmt(speed, '.2f')}x | {fmt(r['bpp'], '.0f')} | {r['split'] or '-'} |")
     devices = {r.get("device") for d in runs.values() for r in d.values() if r.get("device")}
     for d in sorted(devices):
