@@ -203,4 +203,88 @@ SearchCounts exactSearchCounts(ConstStateView src, GridDims g, const ExactSearch
   return {cand, pairs};
 }
 
+WarpCounts exactWarpCounts(ConstStateView src, GridDims g, const ExactSearch& x, int k0, int k1, const SphParams& p) {
+  constexpr int kW = 8, kR = 4;  // the warp's shape: 8 cells along x, 4 rows
+  const long long xs = (g.nx + kW - 1) / kW, ys = (g.ny + kR - 1) / kR;
+  const long long warps = xs * ys * (k1 - k0);
+  WarpCounts t;
+  long long nW = 0, nL = 0, sc = 0, nw = 0, le = 0, lc = 0, lp = 0, me = 0, mc = 0, mp = 0;
+#pragma omp parallel for schedule(dynamic, 16) reduction(+ : nW, nL, sc, nw, le, lc, lp, me, mc, mp)
+  for (long long w = 0; w < warps; ++w) {
+    const int k = k0 + int(w / (xs * ys));
+    const long long rest = w % (xs * ys);
+    std::size_t cells[32];
+    int n = 0;
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int lane = 0; lane < 32; ++lane) {
+      const int i = int(rest % xs) * kW + lane % kW, j = int(rest / xs) * kR + lane / kW;
+      if (i >= g.nx || j >= g.ny) continue;
+      const std::size_t c = g.index(i, j, k);
+      if (src.id[c] >= p.nReal) continue;
+      cells[n++] = c;
+      const Vec4 q = src.posp[c];
+      const float v[3] = {q.x, q.y, q.z};
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], v[a]);
+        hi[a] = std::max(hi[a], v[a]);
+      }
+    }
+    if (!n) continue;
+    ++nW;
+    nL += n;
+    const ExactSearchSpec& s = x.spec;
+    const BinWindow bw = binWindow(s, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+    std::vector<std::uint32_t> near;
+    for (int z = bw.z0; z <= bw.z1; ++z)
+      for (int y = bw.y0; y <= bw.y1; ++y) {
+        const std::uint32_t e0 = x.binStart[s.binIndex(bw.x0, y, z)], e1 = x.binStart[s.binIndex(bw.x1, y, z) + 1];
+        sc += e1 - e0;
+        for (std::uint32_t e = e0; e < e1; ++e)
+          if (boxDistance2(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], x.entries[e]) < s.reach2) near.push_back(e);
+      }
+    nw += (long long)near.size();
+    long long we = 0, wc = 0, wp = 0;
+    for (int l = 0; l < n; ++l) {
+      const Vec4 pa = src.posp[cells[l]];
+      const bool fluidOnly = isBoundary(src.id[cells[l]], p);
+      long long ce = 0, cc = 0, cp = 0;
+      for (std::uint32_t e : near) {
+        const SearchEntry& en = x.entries[e];
+        if (!(boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, en) < s.reach2)) continue;
+        ++ce;
+        const std::uint32_t masks = entryMasks(en);
+        for (std::uint32_t m = fluidOnly ? masks >> 16 : masks & 0xffffu; m; m &= m - 1) {
+          int b = 0;
+          while (!((m >> b) & 1u)) ++b;
+          ++cc;
+          const Vec4 pb = src.posp[entryCell(en) + std::uint32_t(b)];
+          const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+          const float r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 < p.h2 && r2 >= kMinPairDistance2) ++cp;
+        }
+      }
+      le += ce;
+      lc += cc;
+      lp += cp;
+      we = std::max(we, ce);
+      wc = std::max(wc, cc);
+      wp = std::max(wp, cp);
+    }
+    me += we;
+    mc += wc;
+    mp += wp;
+  }
+  t.warps = nW;
+  t.lanes = nL;
+  t.scanned = sc;
+  t.nearWarp = nw;
+  t.laneEntries = le;
+  t.laneCells = lc;
+  t.lanePairs = lp;
+  t.maxEntries = me;
+  t.maxCells = mc;
+  t.maxPairs = mp;
+  return t;
+}
+
 }  // namespace ngrid::cpu

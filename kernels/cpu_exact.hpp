@@ -47,6 +47,18 @@ struct SearchCounts {
 // not coincident). For the tests, which compare them with every pair of a brute-force search.
 std::vector<std::pair<std::uint32_t, std::uint32_t>> exactPairs(ConstStateView src, GridDims g, const ExactSearch& x,
                                                                 int k0, int k1, const SphParams& p);
+// What the CUDA kernel's warps of 8 x 4 cells (kernels/cuda/exact_search.cu, interactBatched) do
+// over the cells of layers [k0, k1), counted on the host: per warp with a real particle, the entries
+// its bins hold (scanned), those within reach of its box (each box-tested by every lane), and per
+// lane the entries within reach of its particle, the cells it tests and the pairs it keeps; for the
+// lanes' work the mean over real lanes and the mean over warps of the warp's largest (the SIMT cost).
+struct WarpCounts {
+  long long warps = 0, lanes = 0;               // warps with a real particle; their real lanes
+  long long scanned = 0, nearWarp = 0;          // summed over warps
+  long long laneEntries = 0, laneCells = 0, lanePairs = 0;        // summed over real lanes
+  long long maxEntries = 0, maxCells = 0, maxPairs = 0;           // summed over warps: the warp's largest lane
+};
+WarpCounts exactWarpCounts(ConstStateView src, GridDims g, const ExactSearch& x, int k0, int k1, const SphParams& p);
 SearchCounts exactSearchCounts(ConstStateView src, GridDims g, const ExactSearch& x, int k0, int k1,
                                const SphParams& p);
 

@@ -48,10 +48,10 @@ constexpr Choice<OutputFormat> kFormats[] = {
 
 constexpr Choice<GpuGather> kGathers[] = {
     {GpuGather::Tiled, "tiled",
-     "stencil: shared-memory tiles of the stencil's layers, 2 cells a thread; exact grid: warps of 8 x 4 cells, "
-     "batched lists of 32 neighbours a lane"},
+     "stencil: shared-memory tiles of the stencil's layers, 2 cells a thread; exact grid: warps of 8 x 4 cells "
+     "walking a list of entries, rings of 64 neighbours a lane"},
     {GpuGather::Tiled1, "tiled1",
-     "stencil: shared-memory tiles, 1 cell a thread; exact grid: batched lists of 64 neighbours a lane"},
+     "stencil: shared-memory tiles, 1 cell a thread; exact grid: the same with rings of 32"},
     {GpuGather::Tiled4, "tiled4",
      "stencil: shared-memory tiles, 4 cells a thread; exact grid: the warp queues served a pair a round"},
     {GpuGather::Direct, "direct", "one thread a cell, neighbours from global memory"},

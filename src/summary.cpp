@@ -158,6 +158,25 @@ nlohmann::json searchJson(Simulation& sim) {
   j["pairs_per_particle"] = double(c.pairs) / n;
   j["candidates_per_pair"] = c.pairs ? double(c.candidates) / double(c.pairs) : 0.0;
   j["note"] = "counted on the final state: the cells the search visits per real particle, and the pairs within the support";
+  // What the CUDA kernel's warps (8 x 4 cells) do on this state.
+  const cpu::WarpCounts w = cpu::exactWarpCounts(g.cview(), g.dims, x, 0, g.dims.nz, sim.params());
+  if (w.warps > 0) {
+    const double nw = double(w.warps), nl = double(w.lanes);
+    j["warps"] = {{"warps", w.warps},
+                  {"real_lanes_per_warp", nl / nw},
+                  {"entries_scanned_per_warp", double(w.scanned) / nw},
+                  {"entries_near_warp_box", double(w.nearWarp) / nw},
+                  {"lane_entries", double(w.laneEntries) / nl},
+                  {"lane_cells", double(w.laneCells) / nl},
+                  {"lane_pairs", double(w.lanePairs) / nl},
+                  {"warp_max_lane_entries", double(w.maxEntries) / nw},
+                  {"warp_max_lane_cells", double(w.maxCells) / nw},
+                  {"warp_max_lane_pairs", double(w.maxPairs) / nw},
+                  {"note", "the CUDA kernel's warps of 8 x 4 cells: per warp with a real particle, the entries its "
+                           "bins hold and those within reach of its box; per real lane (mean), and the warp's "
+                           "largest lane (mean over warps), the entries within reach of its particle, the cells "
+                           "it tests and the pairs it keeps"}};
+  }
   return j;
 }
 

@@ -268,23 +268,27 @@ void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, con
   NGRID_CUDA_CHECK_LAUNCH("interactQueued (exact grid)");
 }
 
-// The WCSPH interaction with batched lists, a warp per 32 cells (WarpShape<Rows>). The warp scans
-// the bins of its cells' box once, 32 entries at a time: the entries within reach of the box go to
-// shared memory, and every lane marks those within reach of its own particle (a mask of 32 bits).
-// Then each lane on its own opens its marked entries, tests their cells against the support and
-// appends the neighbours to its list (a ring of PairList slots in shared memory), until the chunk is
-// done or its list is full; when some lane's list is full, every lane sums half a list's worth.
-// So the warp votes once per chunk of entries and once per half list, not per entry and per pair as
-// interactQueued does, and the pair terms still run with nearly every lane busy. Each lane adds its
-// neighbours in the order the scan found them: the search's order, the CPU's (kernels/cpu_exact.cpp).
-template <int PairList, int Rows>
+// The WCSPH interaction with listed entries, a warp per 32 cells (WarpShape<Rows>). The warp scans
+// the bins of its cells' box 32 entries at a time and compacts those within reach of the box, in scan
+// order, into a list in shared memory (kEntryList of them; a fuller list is walked and refilled).
+// Then each lane walks the whole list at its own pace: it box-tests every entry against its own
+// particle, tests the cells of those within reach against the support and appends its neighbours to
+// its ring (Ring slots in shared memory). Only when some lane's ring is full does the warp meet, and
+// every lane sums up to Ring - kMaxBrickCells of its pairs; the rest is summed at the end. So the
+// lanes seldom wait for each other (bench/gpu/warp_model.cpp counts the iterations: a vote per chunk
+// of 32 entries, as in a chunk-by-chunk walk, leaves the lanes unevenly filled and the sums half
+// idle). Each lane adds its neighbours in the order the scan found them: the search's order, the
+// CPU's (kernels/cpu_exact.cpp).
+constexpr int kEntryList = 256;
+
+template <int Ring, int Rows>
 __global__ void __launch_bounds__(kQueueWarps * 32)
-    interactBatched(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
-                    const SearchEntry* entries, const std::uint32_t* binStart, SphParams p, float h2Push,
-                    unsigned* maxima) {
-  static_assert((PairList & (PairList - 1)) == 0 && PairList >= 2 * kMaxBrickCells, "a power of two, two bricks");
-  __shared__ float4 chunkLo[kQueueWarps][32], chunkHi[kQueueWarps][32];
-  __shared__ std::uint32_t pairQ[kQueueWarps][PairList][32];
+    interactListed(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
+                   const SearchEntry* entries, const std::uint32_t* binStart, SphParams p, float h2Push,
+                   unsigned* maxima) {
+  static_assert((Ring & (Ring - 1)) == 0 && Ring >= 2 * kMaxBrickCells, "a power of two, two bricks");
+  __shared__ std::uint32_t listQ[kQueueWarps][kEntryList];
+  __shared__ std::uint32_t pairQ[kQueueWarps][Ring][32];
   __shared__ float scratch[kMaximaScratchFloats];
   const int warp = int(threadIdx.x >> 5), lane = int(threadIdx.x & 31u);
   const std::size_t w = std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp);
@@ -307,8 +311,7 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
                 wlz = warpMin(active ? pa.z : inf);
     const float whx = warpMax(active ? pa.x : -inf), why = warpMax(active ? pa.y : -inf),
                 whz = warpMax(active ? pa.z : -inf);
-    float4* lo = chunkLo[warp];
-    float4* hi = chunkHi[warp];
+    std::uint32_t* list = listQ[warp];
     std::uint32_t* qp = &pairQ[warp][0][lane];
     const std::uint32_t self = std::uint32_t(c);
     // A listed neighbour: its cell, and in the top bit whether it is a boundary particle (the entry's
@@ -316,10 +319,10 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
     // and a stand-in id of that kind gives them the same answers (the same bits).
     constexpr std::uint32_t kBoundaryBit = 0x80000000u;
     const std::uint32_t fluidId = 0, boundaryId = p.nFluid;
-    int head = 0, tail = 0;  // the list: [head, tail), slots modulo PairList
+    int head = 0, tail = 0;  // the ring: [head, tail), slots modulo Ring
     auto sum = [&](int upTo) {
       for (const int stop = head + min(tail - head, upTo); head < stop; ++head) {
-        const std::uint32_t q = qp[(head & (PairList - 1)) * 32];
+        const std::uint32_t q = qp[(head & (Ring - 1)) * 32];
         const std::uint32_t j = q & ~kBoundaryBit;
         const Vec4 pb = src.posp[j], vb = src.veld[j];
         const std::uint32_t idb = (q & kBoundaryBit) ? boundaryId : fluidId;
@@ -327,7 +330,42 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
         else acc.addBoundary(pa, va, pb, vb, idb, p);
       }
     };
+    // Every lane walks list[0, n) at its own pace.
+    auto walk = [&](int n) {
+      __syncwarp();
+      int k = active ? 0 : n;
+      std::uint32_t cells = 0, first = 0, fluidMask = 0;
+      for (;;) {
+        while (tail - head < Ring && (cells != 0 || k < n)) {
+          if (!cells) {
+            const SearchEntry en = entries[list[k++]];
+            if (boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, en) < spec.reach2) {
+              first = entryCell(en);
+              const std::uint32_t masks = entryMasks(en);
+              fluidMask = masks >> 16;
+              cells = fluid ? (masks & 0xffffu) : fluidMask;
+            }
+            continue;
+          }
+          const int t = __ffs(int(cells)) - 1;
+          cells &= cells - 1;
+          const std::uint32_t j = first + std::uint32_t(t);
+          if (j == self) continue;
+          const Vec4 pb = src.posp[j];
+          const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+          if (dx * dx + dy * dy + dz * dz < h2Push) {
+            qp[(tail & (Ring - 1)) * 32] = j | (((fluidMask >> t) & 1u) ? 0u : kBoundaryBit);
+            ++tail;
+          }
+        }
+        if (!__any_sync(kFull, cells != 0 || k < n)) break;
+        sum(Ring - kMaxBrickCells);
+      }
+      __syncwarp();  // every lane is done with the list before it is refilled
+    };
 
+    const unsigned below = (1u << lane) - 1u;
+    int listed = 0;
     const BinWindow bw = binWindow(spec, wlx, wly, wlz, whx, why, whz);
     for (int z = bw.z0; z <= bw.z1; ++z)
       for (int y = bw.y0; y <= bw.y1; ++y) {
@@ -335,69 +373,32 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
         for (std::uint32_t base = e0; base < e1; base += 32) {
           const std::uint32_t e = base + std::uint32_t(lane);
           bool near = false;
-          if (e < e1) {
-            const SearchEntry en = entries[e];
-            near = boxDistance2(wlx, wly, wlz, whx, why, whz, en) < spec.reach2;
-            lo[lane] = make_float4(en.lo.x, en.lo.y, en.lo.z, en.lo.w);
-            hi[lane] = make_float4(en.hi.x, en.hi.y, en.hi.z, en.hi.w);
-          }
+          if (e < e1) near = boxDistance2(wlx, wly, wlz, whx, why, whz, entries[e]) < spec.reach2;
           const unsigned ballot = __ballot_sync(kFull, near);
-          __syncwarp();
-          // The chunk's entries within reach of this lane's particle.
-          unsigned mine = 0;
-          if (active)
-            for (unsigned b = ballot; b; b &= b - 1) {
-              const int t = __ffs(int(b)) - 1;
-              const float4 l = lo[t], u = hi[t];
-              const float gx = axisGap(pa.x, pa.x, l.x, u.x), gy = axisGap(pa.y, pa.y, l.y, u.y),
-                          gz = axisGap(pa.z, pa.z, l.z, u.z);
-              if (gx * gx + gy * gy + gz * gz < spec.reach2) mine |= 1u << t;
-            }
-          // Open them, a lane at its own pace, into its list; sum half a list when one is full.
-          std::uint32_t cells = 0, first = 0, fluidMask = 0;
-          for (;;) {
-            while (tail - head < PairList && (cells | mine)) {
-              if (!cells) {
-                const int t = __ffs(int(mine)) - 1;
-                mine &= mine - 1;
-                first = __float_as_uint(lo[t].w);
-                const std::uint32_t masks = __float_as_uint(hi[t].w);
-                fluidMask = masks >> 16;
-                cells = fluid ? (masks & 0xffffu) : fluidMask;
-                continue;
-              }
-              const int t = __ffs(int(cells)) - 1;
-              cells &= cells - 1;
-              const std::uint32_t j = first + std::uint32_t(t);
-              if (j == self) continue;
-              const Vec4 pb = src.posp[j];
-              const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-              if (dx * dx + dy * dy + dz * dz < h2Push) {
-                qp[(tail & (PairList - 1)) * 32] = j | (((fluidMask >> t) & 1u) ? 0u : kBoundaryBit);
-                ++tail;
-              }
-            }
-            if (!__any_sync(kFull, (cells | mine) != 0)) break;
-            sum(PairList / 2);
+          if (listed + __popc(ballot) > kEntryList) {
+            walk(listed);
+            listed = 0;
           }
-          __syncwarp();  // every lane is done with the chunk before the next overwrites it
+          if (near) list[listed + __popc(ballot & below)] = e;
+          listed += __popc(ballot);
         }
       }
-    sum(PairList);
+    walk(listed);
+    sum(Ring);
   }
   if (inside) res[c] = finishInteraction(acc, va, id, p, m);
   blockMaxima(m, scratch, maxima);
 }
 
-template <int PairList, int Rows>
-void launchBatched(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
-                   const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
-                   unsigned* maxima, cudaStream_t st) {
+template <int Ring, int Rows>
+void launchListed(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
+                  const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
+                  unsigned* maxima, cudaStream_t st) {
   const std::size_t warps = WarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
   const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
-  interactBatched<PairList, Rows>
+  interactListed<Ring, Rows>
       <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
-  NGRID_CUDA_CHECK_LAUNCH("interactBatched (exact grid)");
+  NGRID_CUDA_CHECK_LAUNCH("interactListed (exact grid)");
 }
 
 }  // namespace
@@ -405,8 +406,8 @@ void launchBatched(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, co
 void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
   dev_ = dev;
   tiled_ = gather != "direct";
-  if (gather == "tiled") variant_ = Variant::Batched;
-  else if (gather == "tiled1") variant_ = Variant::BatchedLarge;
+  if (gather == "tiled") variant_ = Variant::Listed;
+  else if (gather == "tiled1") variant_ = Variant::ListedSmall;
   else if (gather == "tiled4") variant_ = Variant::Queued;
   else if (gather != "direct")
     throw std::invalid_argument("gpu.gather must be tiled, tiled1, tiled4 or direct, got \"" + gather + "\"");
@@ -492,12 +493,12 @@ void ExactGather::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
   // build contracts to FMA) drops a pair that the pair term's own test keeps.
   const float h2Push = p.h2 * (1.0f + 1e-4f);
   switch (variant_) {
-    case Variant::BatchedLarge:
-      return launchBatched<64, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+    case Variant::ListedSmall:
+      return launchListed<32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
     case Variant::Queued:
       return launchQueued<8, 16, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
     default:
-      return launchBatched<32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      return launchListed<64, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
   }
 }
 

@@ -16,12 +16,11 @@ namespace ngrid::cuda {
 
 class ExactGather {
  public:
-  // gather: "tiled" (warp-cooperative, warps of 8 cells of 4 rows: the warp scans the bins of its
-  // cells' box 32 entries at a time, each lane lists its neighbours within reach at its own pace into
-  // a list of 32 in shared memory, and the lanes sum half a list each whenever one is full), "tiled1"
-  // (the same with lists of 64), "tiled4" (the previous kernel: warp queues of 8 entries and 16
-  // neighbours served a pair a round, 8 x 4 warps) or "direct" (a thread per cell,
-  // forEachExactNeighbour).
+  // gather: "tiled" (warp-cooperative, warps of 8 cells of 4 rows: the warp lists the entries within
+  // reach of its cells' box, each lane walks the list at its own pace into a ring of 64 neighbours in
+  // shared memory, and the lanes meet to sum only when some ring is full), "tiled1" (the same with
+  // rings of 32), "tiled4" (the previous kernel: warp queues of 8 entries and 16 neighbours served a
+  // pair a round) or "direct" (a thread per cell, forEachExactNeighbour).
   void configure(const DeviceInfo& dev, const std::string& gather);
   void setSpec(const ExactSearchSpec& s) { spec_ = s; }
   // The search over every cell of the state (halo layers included): one synchronisation (the entry
@@ -38,18 +37,18 @@ class ExactGather {
   std::size_t entries() const { return entries_; }
   std::string describe() const {
     if (!tiled_) return "exact grid, direct";
-    return variant_ == Variant::Queued         ? "exact grid, warp queues, 8x4 warps"
-           : variant_ == Variant::BatchedLarge ? "exact grid, batched lists of 64, 8x4 warps"
-                                               : "exact grid, batched lists of 32, 8x4 warps";
+    return variant_ == Variant::Queued        ? "exact grid, warp queues, 8x4 warps"
+           : variant_ == Variant::ListedSmall ? "exact grid, listed entries, rings of 32, 8x4 warps"
+                                              : "exact grid, listed entries, rings of 64, 8x4 warps";
   }
 
  private:
   void reserve(std::size_t bricks, std::size_t entries);
 
-  enum class Variant { Batched, BatchedLarge, Queued };
+  enum class Variant { Listed, ListedSmall, Queued };
   DeviceInfo dev_;
   bool tiled_ = true;
-  Variant variant_ = Variant::Batched;
+  Variant variant_ = Variant::Listed;
   ExactSearchSpec spec_;
   std::size_t entries_ = 0;            // of the last build
   DeviceArray<std::uint32_t> counts_;  // per brick, its entries (and a 0 at [bricks])
