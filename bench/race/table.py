@@ -25,7 +25,7 @@ NAMES = {
     "dsph": "DualSPHysics 5.4",
     "grid": "ngrid, exact grid",
     "grid-direct": "ngrid, exact grid (thread per cell)",
-    "grid-tiled1": "ngrid, exact grid (rings of 32)",
+    "grid-tiled1": "ngrid, exact grid (own box tests)",
     "grid-tiled4": "ngrid, exact grid (the previous warp queues)",
     "uniform": "ngrid, comparator (cell list)",
     "stencil": "ngrid, paper's stencil",

@@ -281,7 +281,7 @@ void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, con
 // CPU's (kernels/cpu_exact.cpp).
 constexpr int kEntryList = 256;
 
-template <int Ring, int Rows>
+template <int Ring, int Rows, bool Masked>
 __global__ void __launch_bounds__(kQueueWarps * 32)
     interactListed(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
                    const SearchEntry* entries, const std::uint32_t* binStart, SphParams p, float h2Push,
@@ -289,6 +289,9 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   static_assert((Ring & (Ring - 1)) == 0 && Ring >= 2 * kMaxBrickCells, "a power of two, two bricks");
   __shared__ std::uint32_t listQ[kQueueWarps][kEntryList];
   __shared__ std::uint32_t pairQ[kQueueWarps][Ring][32];
+  // Masked: the lanes box-test the list in step (an entry's box read once for the warp) and keep a
+  // bit per entry within reach, so that each lane's own walk opens only its entries.
+  __shared__ std::uint32_t nearQ[kQueueWarps][Masked ? kEntryList / 32 : 1][32];
   __shared__ float scratch[kMaximaScratchFloats];
   const int warp = int(threadIdx.x >> 5), lane = int(threadIdx.x & 31u);
   const std::size_t w = std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp);
@@ -333,17 +336,47 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
     // Every lane walks list[0, n) at its own pace.
     auto walk = [&](int n) {
       __syncwarp();
-      int k = active ? 0 : n;
       std::uint32_t cells = 0, first = 0, fluidMask = 0;
+      int k = active ? 0 : n;   // !Masked: the next entry to box-test
+      int word = 0, words = 0;  // Masked: the next word of this lane's bits, and how many
+      std::uint32_t bits = 0;
+      if constexpr (Masked) {
+        words = active ? (n + 31) / 32 : 0;
+        for (int w0 = 0; w0 < n; w0 += 32) {
+          std::uint32_t b = 0;
+          const int m = min(32, n - w0);
+          for (int t = 0; t < m; ++t) {
+            const SearchEntry en = entries[list[w0 + t]];
+            if (boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, en) < spec.reach2) b |= 1u << t;
+          }
+          nearQ[warp][w0 / 32][lane] = b;
+        }
+        if (words) bits = nearQ[warp][0][lane];
+      }
+      auto more = [&] { return Masked ? word < words : k < n; };
       for (;;) {
-        while (tail - head < Ring && (cells != 0 || k < n)) {
+        while (tail - head < Ring && (cells != 0 || more())) {
           if (!cells) {
-            const SearchEntry en = entries[list[k++]];
-            if (boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, en) < spec.reach2) {
-              first = entryCell(en);
-              const std::uint32_t masks = entryMasks(en);
+            if constexpr (Masked) {
+              if (!bits) {
+                if (++word < words) bits = nearQ[warp][word][lane];
+                continue;
+              }
+              const int t = __ffs(int(bits)) - 1;
+              bits &= bits - 1;
+              const std::uint32_t e = list[word * 32 + t];
+              first = __float_as_uint(entries[e].lo.w);
+              const std::uint32_t masks = __float_as_uint(entries[e].hi.w);
               fluidMask = masks >> 16;
               cells = fluid ? (masks & 0xffffu) : fluidMask;
+            } else {
+              const SearchEntry en = entries[list[k++]];
+              if (boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, en) < spec.reach2) {
+                first = entryCell(en);
+                const std::uint32_t masks = entryMasks(en);
+                fluidMask = masks >> 16;
+                cells = fluid ? (masks & 0xffffu) : fluidMask;
+              }
             }
             continue;
           }
@@ -358,7 +391,7 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
             ++tail;
           }
         }
-        if (!__any_sync(kFull, cells != 0 || k < n)) break;
+        if (!__any_sync(kFull, cells != 0 || more())) break;
         sum(Ring - kMaxBrickCells);
       }
       __syncwarp();  // every lane is done with the list before it is refilled
@@ -390,13 +423,13 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   blockMaxima(m, scratch, maxima);
 }
 
-template <int Ring, int Rows>
+template <int Ring, int Rows, bool Masked>
 void launchListed(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
                   const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
                   unsigned* maxima, cudaStream_t st) {
   const std::size_t warps = WarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
   const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
-  interactListed<Ring, Rows>
+  interactListed<Ring, Rows, Masked>
       <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
   NGRID_CUDA_CHECK_LAUNCH("interactListed (exact grid)");
 }
@@ -407,7 +440,7 @@ void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
   dev_ = dev;
   tiled_ = gather != "direct";
   if (gather == "tiled") variant_ = Variant::Listed;
-  else if (gather == "tiled1") variant_ = Variant::ListedSmall;
+  else if (gather == "tiled1") variant_ = Variant::ListedOwn;
   else if (gather == "tiled4") variant_ = Variant::Queued;
   else if (gather != "direct")
     throw std::invalid_argument("gpu.gather must be tiled, tiled1, tiled4 or direct, got \"" + gather + "\"");
@@ -493,12 +526,12 @@ void ExactGather::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
   // build contracts to FMA) drops a pair that the pair term's own test keeps.
   const float h2Push = p.h2 * (1.0f + 1e-4f);
   switch (variant_) {
-    case Variant::ListedSmall:
-      return launchListed<32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+    case Variant::ListedOwn:
+      return launchListed<64, 4, false>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
     case Variant::Queued:
       return launchQueued<8, 16, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
     default:
-      return launchListed<64, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      return launchListed<64, 4, true>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
   }
 }
 

@@ -17,10 +17,11 @@ namespace ngrid::cuda {
 class ExactGather {
  public:
   // gather: "tiled" (warp-cooperative, warps of 8 cells of 4 rows: the warp lists the entries within
-  // reach of its cells' box, each lane walks the list at its own pace into a ring of 64 neighbours in
-  // shared memory, and the lanes meet to sum only when some ring is full), "tiled1" (the same with
-  // rings of 32), "tiled4" (the previous kernel: warp queues of 8 entries and 16 neighbours served a
-  // pair a round) or "direct" (a thread per cell, forEachExactNeighbour).
+  // reach of its cells' box and box-tests them against its lanes' particles in step, each lane walks
+  // its entries at its own pace into a ring of 64 neighbours in shared memory, and the lanes meet to
+  // sum only when some ring is full), "tiled1" (the same, each lane box-testing the whole list on its
+  // walk), "tiled4" (the previous kernel: warp queues of 8 entries and 16 neighbours served a pair a
+  // round) or "direct" (a thread per cell, forEachExactNeighbour).
   void configure(const DeviceInfo& dev, const std::string& gather);
   void setSpec(const ExactSearchSpec& s) { spec_ = s; }
   // The search over every cell of the state (halo layers included): one synchronisation (the entry
@@ -38,14 +39,14 @@ class ExactGather {
   std::string describe() const {
     if (!tiled_) return "exact grid, direct";
     return variant_ == Variant::Queued        ? "exact grid, warp queues, 8x4 warps"
-           : variant_ == Variant::ListedSmall ? "exact grid, listed entries, rings of 32, 8x4 warps"
-                                              : "exact grid, listed entries, rings of 64, 8x4 warps";
+           : variant_ == Variant::ListedOwn ? "exact grid, listed entries, own box tests, 8x4 warps"
+                                            : "exact grid, listed entries, box tests in step, 8x4 warps";
   }
 
  private:
   void reserve(std::size_t bricks, std::size_t entries);
 
-  enum class Variant { Listed, ListedSmall, Queued };
+  enum class Variant { Listed, ListedOwn, Queued };
   DeviceInfo dev_;
   bool tiled_ = true;
   Variant variant_ = Variant::Listed;

@@ -5,7 +5,7 @@
 //
 // Reproducible build: the state (Verlet memory included), every time step and the simulated time
 // after 45 steps (an Euler step at 40) bit for bit, with every kernel (gpu.gather "tiled", "tiled1":
-// listed entries with rings of 64 and 32; "tiled4": the previous warp queues; "direct": a thread per cell),
+// listed entries, box-tested in step or by each lane; "tiled4": the previous warp queues; "direct": a thread per cell),
 // with bricks split (grid.brick_extent 0) too, and Mueller's two gathers. Fast build: one step within the comparator's tolerance, positions matched by id.
 #include <gtest/gtest.h>
 
