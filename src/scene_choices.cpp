@@ -47,13 +47,9 @@ constexpr Choice<OutputFormat> kFormats[] = {
 };
 
 constexpr Choice<GpuGather> kGathers[] = {
-    {GpuGather::Tiled, "tiled",
-     "stencil: shared-memory tiles of the stencil's layers, 2 cells a thread; exact grid: warps of 8 x 4 cells "
-     "box-testing a list of entries in step, rings of 64 neighbours a lane"},
-    {GpuGather::Tiled1, "tiled1",
-     "stencil: shared-memory tiles, 1 cell a thread; exact grid: the same, each lane box-testing the whole list"},
-    {GpuGather::Tiled4, "tiled4",
-     "stencil: shared-memory tiles, 4 cells a thread; exact grid: the warp queues served a pair a round"},
+    {GpuGather::Tiled, "tiled", "shared-memory tiles of the stencil's layers, 2 cells a thread"},
+    {GpuGather::Tiled1, "tiled1", "shared-memory tiles, 1 cell a thread"},
+    {GpuGather::Tiled4, "tiled4", "shared-memory tiles, 4 cells a thread"},
     {GpuGather::Direct, "direct", "one thread a cell, neighbours from global memory"},
 };
 

@@ -68,6 +68,23 @@ Pairs comparatorPairs(const HostState& s, const Scene& sc, const Simulation& sim
   return out;
 }
 
+// The CUDA kernel's warps (8 x 4 cells) scan the bins of their box and keep the entries within reach
+// of it; each lane must then find exactly what its particle's own search finds: the same cells tested
+// and the same pairs (the warp's entries hold every entry within reach of each of its particles).
+void expectWarpsSeeTheSearch(const HostState& s, const Simulation& sim, int step) {
+  cpu::ExactSearch x;
+  x.spec = sim.gridSearch().exact;
+  cpu::buildExactSearch(s.cview(), s.dims, sim.params(), x);
+  const cpu::SearchCounts c = cpu::exactSearchCounts(s.cview(), s.dims, x, 0, s.dims.nz, sim.params());
+  const cpu::WarpCounts w = cpu::exactWarpCounts(s.cview(), s.dims, x, 0, s.dims.nz, sim.params());
+  EXPECT_EQ(w.lanes, (long long)sim.particles()) << "step " << step;
+  EXPECT_EQ(w.laneCells, c.candidates) << "step " << step;
+  EXPECT_EQ(w.lanePairs, c.pairs) << "step " << step;
+  EXPECT_LE(w.laneEntries, w.nearWarp * 32) << "step " << step;
+  EXPECT_LE(w.nearWarp, w.scanned) << "step " << step;
+  EXPECT_GE(w.maxPairs * 32, w.lanePairs) << "step " << step;  // the largest lane of each warp, 32 lanes at most
+}
+
 struct Checked {
   long steps = 0, splitSteps = 0;
   std::size_t pairs = 0;
@@ -91,6 +108,7 @@ Checked checkEveryStep(const std::string& toml, int steps, const std::vector<std
     EXPECT_EQ(grid.size(), brute.size()) << "step " << n;
     EXPECT_TRUE(grid == brute) << "the exact grid's pairs differ from the brute force's at step " << n;
     EXPECT_TRUE(comparatorPairs(s, sc, sim) == brute) << "the comparator's pairs differ at step " << n;
+    expectWarpsSeeTheSearch(s, sim, n);
     if (grid != brute) break;
     r.pairs = std::max(r.pairs, grid.size());
     r.splitSteps += split > 0 ? 1 : 0;

@@ -20,8 +20,8 @@ cd "$root" || exit 3
 # shellcheck source-path=SCRIPTDIR/../.. source=jobs/card_session.sh
 source "$root/jobs/card_session.sh"
 
-# grid-X: the exact grid with gpu.gather = X (grid-direct a thread per cell, grid-tiled1 listed entries,
-# each lane box-testing all, grid-tiled4 the previous warp queues; grid: listed entries, box tests in step).
+# grid-X: the exact grid with gpu.gather = X (grid-direct a thread per cell, grid-tiled1 and grid-tiled4
+# the other warp-queue kernels).
 CODES_KNOWN="dsph grid grid-direct grid-tiled1 grid-tiled4 stencil uniform"
 usage() {
   cat <<EOF

@@ -268,180 +268,14 @@ void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, con
   NGRID_CUDA_CHECK_LAUNCH("interactQueued (exact grid)");
 }
 
-// The WCSPH interaction with listed entries, a warp per 32 cells (WarpShape<Rows>). The warp scans
-// the bins of its cells' box 32 entries at a time and compacts those within reach of the box, in scan
-// order, into a list in shared memory (kEntryList of them; a fuller list is walked and refilled).
-// Then each lane walks the whole list at its own pace: it box-tests every entry against its own
-// particle, tests the cells of those within reach against the support and appends its neighbours to
-// its ring (Ring slots in shared memory). Only when some lane's ring is full does the warp meet, and
-// every lane sums up to Ring - kMaxBrickCells of its pairs; the rest is summed at the end. So the
-// lanes seldom wait for each other (bench/gpu/warp_model.cpp counts the iterations: a vote per chunk
-// of 32 entries, as in a chunk-by-chunk walk, leaves the lanes unevenly filled and the sums half
-// idle). Each lane adds its neighbours in the order the scan found them: the search's order, the
-// CPU's (kernels/cpu_exact.cpp).
-constexpr int kEntryList = 256;
-
-template <int Ring, int Rows, bool Masked>
-__global__ void __launch_bounds__(kQueueWarps * 32)
-    interactListed(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
-                   const SearchEntry* entries, const std::uint32_t* binStart, SphParams p, float h2Push,
-                   unsigned* maxima) {
-  static_assert((Ring & (Ring - 1)) == 0 && Ring >= 2 * kMaxBrickCells, "a power of two, two bricks");
-  __shared__ std::uint32_t listQ[kQueueWarps][kEntryList];
-  __shared__ std::uint32_t pairQ[kQueueWarps][Ring][32];
-  // Masked: the lanes box-test the list in step (an entry's box read once for the warp) and keep a
-  // bit per entry within reach, so that each lane's own walk opens only its entries.
-  __shared__ std::uint32_t nearQ[kQueueWarps][Masked ? kEntryList / 32 : 1][32];
-  __shared__ float scratch[kMaximaScratchFloats];
-  const int warp = int(threadIdx.x >> 5), lane = int(threadIdx.x & 31u);
-  const std::size_t w = std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp);
-  std::size_t c = 0;
-  const bool inside = w < warps && WarpShape<Rows>::cell(g, k0, w, lane, c);
-  Vec4 pa{0, 0, 0, 0}, va{0, 0, 0, 0};
-  std::uint32_t id = 0xffffffffu;
-  if (inside) {
-    pa = src.posp[c];
-    va = src.veld[c];
-    id = src.id[c];
-  }
-  const bool active = id < p.nReal;
-  const bool fluid = isFluid(id, p);
-  StepMaxima m;
-  WcsphAccumulator acc;
-  if (__any_sync(kFull, active)) {
-    const float inf = __int_as_float(0x7f800000);
-    const float wlx = warpMin(active ? pa.x : inf), wly = warpMin(active ? pa.y : inf),
-                wlz = warpMin(active ? pa.z : inf);
-    const float whx = warpMax(active ? pa.x : -inf), why = warpMax(active ? pa.y : -inf),
-                whz = warpMax(active ? pa.z : -inf);
-    std::uint32_t* list = listQ[warp];
-    std::uint32_t* qp = &pairQ[warp][0][lane];
-    const std::uint32_t self = std::uint32_t(c);
-    // A listed neighbour: its cell, and in the top bit whether it is a boundary particle (the entry's
-    // masks say so), so that the pair terms need no load of its id: they ask only fluid or boundary,
-    // and a stand-in id of that kind gives them the same answers (the same bits).
-    constexpr std::uint32_t kBoundaryBit = 0x80000000u;
-    const std::uint32_t fluidId = 0, boundaryId = p.nFluid;
-    int head = 0, tail = 0;  // the ring: [head, tail), slots modulo Ring
-    auto sum = [&](int upTo) {
-      for (const int stop = head + min(tail - head, upTo); head < stop; ++head) {
-        const std::uint32_t q = qp[(head & (Ring - 1)) * 32];
-        const std::uint32_t j = q & ~kBoundaryBit;
-        const Vec4 pb = src.posp[j], vb = src.veld[j];
-        const std::uint32_t idb = (q & kBoundaryBit) ? boundaryId : fluidId;
-        if (fluid) acc.addFluid(pa, va, pb, vb, idb, p);
-        else acc.addBoundary(pa, va, pb, vb, idb, p);
-      }
-    };
-    // Every lane walks list[0, n) at its own pace.
-    auto walk = [&](int n) {
-      __syncwarp();
-      std::uint32_t cells = 0, first = 0, fluidMask = 0;
-      int k = active ? 0 : n;   // !Masked: the next entry to box-test
-      int word = 0, words = 0;  // Masked: the next word of this lane's bits, and how many
-      std::uint32_t bits = 0;
-      if constexpr (Masked) {
-        words = active ? (n + 31) / 32 : 0;
-        for (int w0 = 0; w0 < n; w0 += 32) {
-          std::uint32_t b = 0;
-          const int m = min(32, n - w0);
-          for (int t = 0; t < m; ++t) {
-            const SearchEntry en = entries[list[w0 + t]];
-            if (boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, en) < spec.reach2) b |= 1u << t;
-          }
-          nearQ[warp][w0 / 32][lane] = b;
-        }
-        if (words) bits = nearQ[warp][0][lane];
-      }
-      auto more = [&] { return Masked ? word < words : k < n; };
-      for (;;) {
-        while (tail - head < Ring && (cells != 0 || more())) {
-          if (!cells) {
-            if constexpr (Masked) {
-              if (!bits) {
-                if (++word < words) bits = nearQ[warp][word][lane];
-                continue;
-              }
-              const int t = __ffs(int(bits)) - 1;
-              bits &= bits - 1;
-              const std::uint32_t e = list[word * 32 + t];
-              first = __float_as_uint(entries[e].lo.w);
-              const std::uint32_t masks = __float_as_uint(entries[e].hi.w);
-              fluidMask = masks >> 16;
-              cells = fluid ? (masks & 0xffffu) : fluidMask;
-            } else {
-              const SearchEntry en = entries[list[k++]];
-              if (boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, en) < spec.reach2) {
-                first = entryCell(en);
-                const std::uint32_t masks = entryMasks(en);
-                fluidMask = masks >> 16;
-                cells = fluid ? (masks & 0xffffu) : fluidMask;
-              }
-            }
-            continue;
-          }
-          const int t = __ffs(int(cells)) - 1;
-          cells &= cells - 1;
-          const std::uint32_t j = first + std::uint32_t(t);
-          if (j == self) continue;
-          const Vec4 pb = src.posp[j];
-          const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-          if (dx * dx + dy * dy + dz * dz < h2Push) {
-            qp[(tail & (Ring - 1)) * 32] = j | (((fluidMask >> t) & 1u) ? 0u : kBoundaryBit);
-            ++tail;
-          }
-        }
-        if (!__any_sync(kFull, cells != 0 || more())) break;
-        sum(Ring - kMaxBrickCells);
-      }
-      __syncwarp();  // every lane is done with the list before it is refilled
-    };
-
-    const unsigned below = (1u << lane) - 1u;
-    int listed = 0;
-    const BinWindow bw = binWindow(spec, wlx, wly, wlz, whx, why, whz);
-    for (int z = bw.z0; z <= bw.z1; ++z)
-      for (int y = bw.y0; y <= bw.y1; ++y) {
-        const std::uint32_t e0 = binStart[spec.binIndex(bw.x0, y, z)], e1 = binStart[spec.binIndex(bw.x1, y, z) + 1];
-        for (std::uint32_t base = e0; base < e1; base += 32) {
-          const std::uint32_t e = base + std::uint32_t(lane);
-          bool near = false;
-          if (e < e1) near = boxDistance2(wlx, wly, wlz, whx, why, whz, entries[e]) < spec.reach2;
-          const unsigned ballot = __ballot_sync(kFull, near);
-          if (listed + __popc(ballot) > kEntryList) {
-            walk(listed);
-            listed = 0;
-          }
-          if (near) list[listed + __popc(ballot & below)] = e;
-          listed += __popc(ballot);
-        }
-      }
-    walk(listed);
-    sum(Ring);
-  }
-  if (inside) res[c] = finishInteraction(acc, va, id, p, m);
-  blockMaxima(m, scratch, maxima);
-}
-
-template <int Ring, int Rows, bool Masked>
-void launchListed(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
-                  const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
-                  unsigned* maxima, cudaStream_t st) {
-  const std::size_t warps = WarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
-  const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
-  interactListed<Ring, Rows, Masked>
-      <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
-  NGRID_CUDA_CHECK_LAUNCH("interactListed (exact grid)");
-}
-
 }  // namespace
 
 void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
   dev_ = dev;
   tiled_ = gather != "direct";
-  if (gather == "tiled") variant_ = Variant::Listed;
-  else if (gather == "tiled1") variant_ = Variant::ListedOwn;
-  else if (gather == "tiled4") variant_ = Variant::Queued;
+  if (gather == "tiled") variant_ = Variant::Row;
+  else if (gather == "tiled1") variant_ = Variant::RowLarge;
+  else if (gather == "tiled4") variant_ = Variant::Block;
   else if (gather != "direct")
     throw std::invalid_argument("gpu.gather must be tiled, tiled1, tiled4 or direct, got \"" + gather + "\"");
 }
@@ -526,12 +360,12 @@ void ExactGather::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
   // build contracts to FMA) drops a pair that the pair term's own test keeps.
   const float h2Push = p.h2 * (1.0f + 1e-4f);
   switch (variant_) {
-    case Variant::ListedOwn:
-      return launchListed<64, 4, false>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
-    case Variant::Queued:
+    case Variant::RowLarge:
+      return launchQueued<16, 32, 1>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+    case Variant::Block:
       return launchQueued<8, 16, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
     default:
-      return launchListed<64, 4, true>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      return launchQueued<8, 16, 1>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
   }
 }
 

@@ -16,12 +16,11 @@ namespace ngrid::cuda {
 
 class ExactGather {
  public:
-  // gather: "tiled" (warp-cooperative, warps of 8 cells of 4 rows: the warp lists the entries within
-  // reach of its cells' box and box-tests them against its lanes' particles in step, each lane walks
-  // its entries at its own pace into a ring of 64 neighbours in shared memory, and the lanes meet to
-  // sum only when some ring is full), "tiled1" (the same, each lane box-testing the whole list on its
-  // walk), "tiled4" (the previous kernel: warp queues of 8 entries and 16 neighbours served a pair a
-  // round) or "direct" (a thread per cell, forEachExactNeighbour).
+  // gather: "tiled" (warp-cooperative: a warp's 32 cells of a row share the scan of the bins, each
+  // lane keeps its own queues of entries and of neighbours within reach, so that the pair terms run
+  // with every lane busy; queues of 8 entries and 16 neighbours), "tiled1" (the same with queues of
+  // 16 and 32), "tiled4" (warps of 8 cells of 4 rows) or "direct" (a thread per cell,
+  // forEachExactNeighbour).
   void configure(const DeviceInfo& dev, const std::string& gather);
   void setSpec(const ExactSearchSpec& s) { spec_ = s; }
   // The search over every cell of the state (halo layers included): one synchronisation (the entry
@@ -38,18 +37,17 @@ class ExactGather {
   std::size_t entries() const { return entries_; }
   std::string describe() const {
     if (!tiled_) return "exact grid, direct";
-    return variant_ == Variant::Queued        ? "exact grid, warp queues, 8x4 warps"
-           : variant_ == Variant::ListedOwn ? "exact grid, listed entries, own box tests, 8x4 warps"
-                                            : "exact grid, listed entries, box tests in step, 8x4 warps";
+    return variant_ == Variant::Block ? "exact grid, warp queues, 8x4 warps"
+                                      : variant_ == Variant::RowLarge ? "exact grid, warp queues 16/32" : "exact grid, warp queues";
   }
 
  private:
   void reserve(std::size_t bricks, std::size_t entries);
 
-  enum class Variant { Listed, ListedOwn, Queued };
+  enum class Variant { Row, RowLarge, Block };
   DeviceInfo dev_;
   bool tiled_ = true;
-  Variant variant_ = Variant::Listed;
+  Variant variant_ = Variant::Row;
   ExactSearchSpec spec_;
   std::size_t entries_ = 0;            // of the last build
   DeviceArray<std::uint32_t> counts_;  // per brick, its entries (and a 0 at [bricks])

@@ -4,8 +4,8 @@
 // to 0.2 dp, so that the passes sort for real and the brick boxes are ragged.
 //
 // Reproducible build: the state (Verlet memory included), every time step and the simulated time
-// after 45 steps (an Euler step at 40) bit for bit, with every kernel (gpu.gather "tiled", "tiled1":
-// listed entries, box-tested in step or by each lane; "tiled4": the previous warp queues; "direct": a thread per cell),
+// after 45 steps (an Euler step at 40) bit for bit, with every kernel (gpu.gather "tiled", "tiled1",
+// "tiled4": the warp queues of two sizes, warps of a row or of 4 rows; "direct": a thread per cell),
 // with bricks split (grid.brick_extent 0) too, and Mueller's two gathers. Fast build: one step within the comparator's tolerance, positions matched by id.
 #include <gtest/gtest.h>
 
