@@ -20,8 +20,8 @@ cd "$root" || exit 3
 # shellcheck source-path=SCRIPTDIR/../.. source=jobs/card_session.sh
 source "$root/jobs/card_session.sh"
 
-# grid-X: the exact grid with gpu.gather = X (grid-direct a thread per cell, grid-tiled1 and grid-tiled4
-# the other warp-queue kernels).
+# grid-X: the exact grid with gpu.gather = X (grid-direct a thread per cell, grid-tiled4 warps of a row,
+# grid-tiled1 row warps with queues of 16 and 32; grid: warps of 8 cells of 4 rows).
 CODES_KNOWN="dsph grid grid-direct grid-tiled1 grid-tiled4 stencil uniform"
 usage() {
   cat <<EOF

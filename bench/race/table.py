@@ -25,8 +25,8 @@ NAMES = {
     "dsph": "DualSPHysics 5.4",
     "grid": "ngrid, exact grid",
     "grid-direct": "ngrid, exact grid (thread per cell)",
-    "grid-tiled1": "ngrid, exact grid (queues 16/32)",
-    "grid-tiled4": "ngrid, exact grid (8x4 warps)",
+    "grid-tiled1": "ngrid, exact grid (row warps, queues 16/32)",
+    "grid-tiled4": "ngrid, exact grid (row warps)",
     "uniform": "ngrid, comparator (cell list)",
     "stencil": "ngrid, paper's stencil",
 }

@@ -273,9 +273,9 @@ void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, con
 void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
   dev_ = dev;
   tiled_ = gather != "direct";
-  if (gather == "tiled") variant_ = Variant::Row;
+  if (gather == "tiled") variant_ = Variant::Block;
   else if (gather == "tiled1") variant_ = Variant::RowLarge;
-  else if (gather == "tiled4") variant_ = Variant::Block;
+  else if (gather == "tiled4") variant_ = Variant::Row;
   else if (gather != "direct")
     throw std::invalid_argument("gpu.gather must be tiled, tiled1, tiled4 or direct, got \"" + gather + "\"");
 }

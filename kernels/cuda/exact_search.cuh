@@ -16,11 +16,11 @@ namespace ngrid::cuda {
 
 class ExactGather {
  public:
-  // gather: "tiled" (warp-cooperative: a warp's 32 cells of a row share the scan of the bins, each
-  // lane keeps its own queues of entries and of neighbours within reach, so that the pair terms run
-  // with every lane busy; queues of 8 entries and 16 neighbours), "tiled1" (the same with queues of
-  // 16 and 32), "tiled4" (warps of 8 cells of 4 rows) or "direct" (a thread per cell,
-  // forEachExactNeighbour).
+  // gather: "tiled" (warp-cooperative: a warp's 32 cells, 8 of each of 4 neighbouring rows, share the
+  // scan of the bins, each lane keeps its own queues of entries and of neighbours within reach, so that
+  // the pair terms run with every lane busy; queues of 8 entries and 16 neighbours), "tiled4" (the same
+  // with warps of 32 cells of one row, the default until 2026-12-23), "tiled1" (row warps with queues
+  // of 16 and 32) or "direct" (a thread per cell, forEachExactNeighbour).
   void configure(const DeviceInfo& dev, const std::string& gather);
   void setSpec(const ExactSearchSpec& s) { spec_ = s; }
   // The search over every cell of the state (halo layers included): one synchronisation (the entry
@@ -38,7 +38,8 @@ class ExactGather {
   std::string describe() const {
     if (!tiled_) return "exact grid, direct";
     return variant_ == Variant::Block ? "exact grid, warp queues, 8x4 warps"
-                                      : variant_ == Variant::RowLarge ? "exact grid, warp queues 16/32" : "exact grid, warp queues";
+                                      : variant_ == Variant::RowLarge ? "exact grid, warp queues 16/32, row warps"
+                                                                      : "exact grid, warp queues, row warps";
   }
 
  private:
@@ -47,7 +48,7 @@ class ExactGather {
   enum class Variant { Row, RowLarge, Block };
   DeviceInfo dev_;
   bool tiled_ = true;
-  Variant variant_ = Variant::Row;
+  Variant variant_ = Variant::Block;
   ExactSearchSpec spec_;
   std::size_t entries_ = 0;            // of the last build
   DeviceArray<std::uint32_t> counts_;  // per brick, its entries (and a 0 at [bricks])
