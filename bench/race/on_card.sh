@@ -53,13 +53,13 @@ for ph in $phases; do
       ;;
     ncu)
       dp=${NCU_DP:-0.00428}
-      timeout $(( $(left) - 5 )) ncu --kernel-name regex:'interactQueued|interactUniform' --launch-skip 20 --launch-count 2 \
+      timeout $(( $(left) - 5 )) ncu --kernel-name regex:'^interact' --launch-skip 20 --launch-count 2 \
         --section SpeedOfLight --section ComputeWorkloadAnalysis --section MemoryWorkloadAnalysis --section Occupancy \
         --section LaunchStats \
         $fast/ngrid run "$root/scenes/dsph_dambreak.toml" --set physics.spacing=$dp --steps 30 --backend cuda --quiet \
         --out /tmp/ncu_grid >$O/ncu_grid.txt 2>&1
       note "ncu grid: rc=$?"
-      grep -E 'interactQueued|SM Throughput|DRAM Throughput|Compute \(SM\)|Achieved Occupancy|Registers Per|Duration|Executed Ipc' $O/ncu_grid.txt | head -20
+      grep -E 'interact[A-Z]|SM Throughput|DRAM Throughput|Compute \(SM\)|Achieved Occupancy|Registers Per|Duration|Executed Ipc' $O/ncu_grid.txt | head -20
       ;;
     valid)
       # ngrid itself here; the comparison with the experiment runs where numpy and matplotlib are
