@@ -4,7 +4,7 @@
 # GPU); what can is checked so that they do not rot: they parse, --help and bad arguments behave,
 # a dry run prints the commands a call would run and writes nothing, and a real run with a stand-in
 # ngrid writes its logs, its tar of logs and a table last, skips what the budget does not cover,
-# and exits 1 when an item fails.
+# and exits 1 when an item fails; a validation run chained over calls goes on from its checkpoint.
 #   card_scripts.sh [REPO]
 set -u -o pipefail
 repo=$(cd "${1:-$(dirname "$0")/..}" && pwd)
@@ -71,15 +71,18 @@ expectDry validation/run_on_card.sh --runs "still_water 0.02 0.5" -- "valid_stil
 # A stand-in ngrid: writes a summary.json into --out (exit FAKE_RC, default 0).
 fake=$work/build-cuda
 mkdir -p "$fake" "$work/build-cuda-repro"
+# It also leaves a checkpoint.h5 and its arguments (args.log); FAKE_TIME sets its simulated time.
 cat >"$fake/ngrid" <<'EOF'
 #!/usr/bin/env bash
 [[ ${1:-} == --version ]] && { echo "ngrid 0.0.0 (stand-in)"; exit 0; }
-out=
+out= args="$*"
 while [[ $# -gt 0 ]]; do [[ $1 == --out ]] && out=$2; shift; done
 if [[ -n $out ]]; then
   mkdir -p "$out"
-  cat >"$out/summary.json" <<'JSON'
-{"particles": 100, "fluid_particles": 80, "boundary_particles": 20, "steps": 10, "simulated_time_s": 0.01,
+  echo "$args" >>"$out/args.log"
+  : >"$out/checkpoint.h5"
+  cat >"$out/summary.json" <<JSON
+{"particles": 100, "fluid_particles": 80, "boundary_particles": 20, "steps": 10, "simulated_time_s": ${FAKE_TIME:-0.01},
  "ms_per_step": {"total": 1.5, "maintenance": 0.5, "interaction": 1.0}, "wall_time_s": 0.2, "bytes_per_particle": 88,
  "grid": {"dims": [5, 5, 4]}, "series": [{"recall": 0.995}], "status": "completed", "neighbors": "ngrid"}
 JSON
@@ -105,6 +108,25 @@ grep -q 'ngrid uniform at dp 0.0068: ok' "$work/race.log" || fail "the table lac
 grep -q '100 particles (80 fluid, 20 boundary), 10 steps' "$work/race.log" || fail "the table lacks the run's summary line"
 [[ $(tail -1 "$work/race.log") == "  | 0.0068 | ngrid, comparator (cell list) |"* ]] ||
   fail "the race table is not last: $(tail -3 "$work/race.log")"
+
+# A validation run longer than a call: the second call goes on from the first's checkpoint (and
+# keeps the first's summary), a finished run is not run again, and each call copies the results.
+st=$work/state
+runs=(--runs "still_water 0.02 0.5" --state "$st" --no-compare --budget 120)
+OUT=$work/v1 bash "$repo/validation/run_on_card.sh" "${runs[@]}" >"$work/v1.log" 2>&1 || fail "run_on_card.sh, call 1: $(cat "$work/v1.log")"
+OUT=$work/v2 FAKE_TIME=0.5 bash "$repo/validation/run_on_card.sh" "${runs[@]}" >"$work/v2.log" 2>&1 || fail "run_on_card.sh, call 2: $(cat "$work/v2.log")"
+OUT=$work/v3 FAKE_TIME=0.5 bash "$repo/validation/run_on_card.sh" "${runs[@]}" >"$work/v3.log" 2>&1 || fail "run_on_card.sh, call 3: $(cat "$work/v3.log")"
+a=$st/valid_still_water_0.02/run/args.log
+[[ $(wc -l <"$a") == 2 ]] || fail "the chained run ran $(wc -l <"$a") times in three calls, not 2: $(cat "$a")"
+[[ $(sed -n 1p "$a") != *--restart* ]] || fail "call 1 restarted from nothing: $(sed -n 1p "$a")"
+[[ $(sed -n 2p "$a") == *"--restart $st/valid_still_water_0.02/run/checkpoint.h5"* ]] || fail "call 2 did not go on: $(sed -n 2p "$a")"
+[[ $(sed -n 2p "$a") == *"run.checkpoint_interval=0.25"* ]] || fail "no checkpoints asked: $(sed -n 2p "$a")"
+grep -q 'goes on from its checkpoint (t = 0.01 s)' "$work/v2.log" || fail "call 2 does not say it goes on: $(cat "$work/v2.log")"
+grep -q 'finished in an earlier call' "$work/v3.log" || fail "call 3 does not say the run is finished: $(cat "$work/v3.log")"
+for f in v2/valid_still_water_0.02/run/summary_until_0.0100.json v2/valid_still_water_0.02/run/summary.json \
+  v3/valid_still_water_0.02/run/summary.json v3/valid_still_water_0.02/scene.toml; do
+  [[ -e $work/$f ]] || fail "run_on_card.sh left no $f"
+done
 
 # A failing item: exit 1, the failure in the table; an item the budget does not cover is skipped.
 OUT=$work/failing FAKE_RC=3 bash "$repo/bench/gpu/run_bench.sh" --budget 100 snapshots tables >"$work/failing.log" 2>&1
