@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "cell_update.hpp"
 #include "wcsph_cell.hpp"
@@ -178,6 +179,15 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> exactPairs(ConstStateView s
   return all;
 }
 
+namespace {
+// A pair the counts count: closer than the support and not coincident (the pair terms' own test).
+bool withinSupport(const Vec4& pa, const Vec4& pb, const SphParams& p) {
+  const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+  const float r2 = dx * dx + dy * dy + dz * dz;
+  return r2 < p.h2 && r2 >= kMinPairDistance2;
+}
+}  // namespace
+
 SearchCounts exactSearchCounts(ConstStateView src, GridDims g, const ExactSearch& x, int k0, int k1,
                                const SphParams& p) {
   const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
@@ -193,10 +203,7 @@ SearchCounts exactSearchCounts(ConstStateView src, GridDims g, const ExactSearch
       const bool boundary = isBoundary(id, p);
       forEachExactNeighbour(x.spec, x.entries.data(), x.binStart.data(), pa, boundary, [&](std::size_t n) {
         ++cand;
-        const Vec4 pb = src.posp[n];
-        const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-        const float r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 < p.h2 && r2 >= kMinPairDistance2) ++pairs;
+        if (withinSupport(pa, src.posp[n], p)) ++pairs;
       });
     }
   }
@@ -204,23 +211,18 @@ SearchCounts exactSearchCounts(ConstStateView src, GridDims g, const ExactSearch
 }
 
 WarpCounts exactWarpCounts(ConstStateView src, GridDims g, const ExactSearch& x, int k0, int k1, const SphParams& p) {
-  constexpr int kW = 8, kR = 4;  // the warp's shape: 8 cells along x, 4 rows
-  const long long xs = (g.nx + kW - 1) / kW, ys = (g.ny + kR - 1) / kR;
-  const long long warps = xs * ys * (k1 - k0);
+  using Shape = ExactWarpShape<4>;  // the default kernel's warps (gpu.gather "tiled")
+  const long long warps = (long long)(Shape::perLayer(g) * std::size_t(k1 - k0));
   WarpCounts t;
   long long nW = 0, nL = 0, sc = 0, nw = 0, le = 0, lc = 0, lp = 0, me = 0, mc = 0, mp = 0;
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : nW, nL, sc, nw, le, lc, lp, me, mc, mp)
   for (long long w = 0; w < warps; ++w) {
-    const int k = k0 + int(w / (xs * ys));
-    const long long rest = w % (xs * ys);
     std::size_t cells[32];
     int n = 0;
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int lane = 0; lane < 32; ++lane) {
-      const int i = int(rest % xs) * kW + lane % kW, j = int(rest / xs) * kR + lane / kW;
-      if (i >= g.nx || j >= g.ny) continue;
-      const std::size_t c = g.index(i, j, k);
-      if (src.id[c] >= p.nReal) continue;
+      std::size_t c = 0;
+      if (!Shape::cell(g, k0, std::size_t(w), lane, c) || src.id[c] >= p.nReal) continue;
       cells[n++] = c;
       const Vec4 q = src.posp[c];
       const float v[3] = {q.x, q.y, q.z};
@@ -254,13 +256,8 @@ WarpCounts exactWarpCounts(ConstStateView src, GridDims g, const ExactSearch& x,
         ++ce;
         const std::uint32_t masks = entryMasks(en);
         for (std::uint32_t m = fluidOnly ? masks >> 16 : masks & 0xffffu; m; m &= m - 1) {
-          int b = 0;
-          while (!((m >> b) & 1u)) ++b;
           ++cc;
-          const Vec4 pb = src.posp[entryCell(en) + std::uint32_t(b)];
-          const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-          const float r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 < p.h2 && r2 >= kMinPairDistance2) ++cp;
+          if (withinSupport(pa, src.posp[entryCell(en) + std::uint32_t(__builtin_ctz(m))], p)) ++cp;
         }
       }
       le += ce;

@@ -47,7 +47,7 @@ struct SearchCounts {
 // not coincident). For the tests, which compare them with every pair of a brute-force search.
 std::vector<std::pair<std::uint32_t, std::uint32_t>> exactPairs(ConstStateView src, GridDims g, const ExactSearch& x,
                                                                 int k0, int k1, const SphParams& p);
-// What the CUDA kernel's warps of 8 x 4 cells (kernels/cuda/exact_search.cu, interactBatched) do
+// What the default CUDA kernel's warps of 8 x 4 cells (ExactWarpShape<4>, interactQueued) do
 // over the cells of layers [k0, k1), counted on the host: per warp with a real particle, the entries
 // its bins hold (scanned), those within reach of its box (each box-tested by every lane), and per
 // lane the entries within reach of its particle, the cells it tests and the pairs it keeps; for the

@@ -172,6 +172,25 @@ NGRID_HD void writeBrickEntries(ConstStateView st, GridDims g, const BrickSummar
   }
 }
 
+// The cells of the CUDA interaction's warps (kernels/cuda/exact_search.cu): Rows rows of 32 / Rows
+// consecutive cells each; a warp never spans a row's end. Counted from layer k0, warp w's lane `lane`
+// holds cell c, or none where it lies beyond the row's end or the layer's last row.
+template <int Rows>
+struct ExactWarpShape {
+  static constexpr int kWidth = 32 / Rows;  // cells along X
+  NGRID_HD static std::size_t perLayer(GridDims g) {
+    return std::size_t((g.nx + kWidth - 1) / kWidth) * std::size_t((g.ny + Rows - 1) / Rows);
+  }
+  NGRID_HD static bool cell(GridDims g, int k0, std::size_t w, int lane, std::size_t& c) {
+    const std::size_t xs = std::size_t((g.nx + kWidth - 1) / kWidth), ys = std::size_t((g.ny + Rows - 1) / Rows);
+    const std::size_t k = std::size_t(k0) + w / (xs * ys), rest = w % (xs * ys);
+    const int i = int(rest % xs) * kWidth + lane % kWidth, j = int(rest / xs) * Rows + lane / kWidth;
+    if (i >= g.nx || j >= g.ny) return false;
+    c = g.index(i, j, int(k));
+    return true;
+  }
+};
+
 // The bins a query box [ql, qh] visits: x in [x0, x1] for each (y, z) in [y0, y1] x [z0, z1].
 struct BinWindow {
   int x0, x1, y0, y1, z0, z1;

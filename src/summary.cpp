@@ -146,7 +146,10 @@ nlohmann::json searchJson(Simulation& sim) {
   cpu::ExactSearch x;
   x.spec = sim.gridSearch().exact;
   cpu::buildExactSearch(g.cview(), g.dims, sim.params(), x);
-  const cpu::SearchCounts c = cpu::exactSearchCounts(g.cview(), g.dims, x, 0, g.dims.nz, sim.params());
+  // One pass: the kernel's warps (8 x 4 cells) on this state; their lanes test exactly each particle's
+  // own candidates and keep its pairs (tests/test_exact_grid.cpp), so the per-particle figures are theirs.
+  const cpu::WarpCounts w = cpu::exactWarpCounts(g.cview(), g.dims, x, 0, g.dims.nz, sim.params());
+  const cpu::SearchCounts c{w.laneCells, w.lanePairs};
   const double n = double(sim.particles());
   j["brick_cells"] = x.spec.bx;
   j["bin_size_m"] = 1.0 / double(x.spec.invBin);
@@ -158,8 +161,6 @@ nlohmann::json searchJson(Simulation& sim) {
   j["pairs_per_particle"] = double(c.pairs) / n;
   j["candidates_per_pair"] = c.pairs ? double(c.candidates) / double(c.pairs) : 0.0;
   j["note"] = "counted on the final state: the cells the search visits per real particle, and the pairs within the support";
-  // What the CUDA kernel's warps (8 x 4 cells) do on this state.
-  const cpu::WarpCounts w = cpu::exactWarpCounts(g.cview(), g.dims, x, 0, g.dims.nz, sim.params());
   if (w.warps > 0) {
     const double nw = double(w.warps), nl = double(w.lanes);
     j["warps"] = {{"warps", w.warps},

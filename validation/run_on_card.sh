@@ -121,7 +121,6 @@ validRun() {
   fi
   if [[ $CARD_DRY == 0 ]]; then
     cp "$scene" "$dir/" && cp "$run"/probes.csv "$run"/summary*.json "$dir/run/" 2>/dev/null
-    cat "$O/valid_${c}_$dp/run/ngrid.log" >>"$run/ngrid_all.log" 2>/dev/null
     card_summarize run "  $c dp $dp" "$dir/run/summary.json"
     read -r status simulated <<<"$(runStatus "$run/summary.json")"
     [[ $status == completed ]] || return 0

@@ -106,23 +106,6 @@ struct LaneQueues {
 // active lane has one waiting (or one is nearly full), so that the pair terms run with the warp's
 // lanes busy. Each lane adds its neighbours in the order the scan found them: the search's order,
 // the CPU's (kernels/cpu_exact.cpp).
-template <int Rows>
-struct WarpShape {
-  static constexpr int kWidth = 32 / Rows;  // cells along X
-  // Warps per layer of a grid g, and the cell of lane `lane` of warp w (counted from layer k0);
-  // false where the lane lies beyond the row's end or the layer's last row.
-  static std::size_t perLayer(GridDims g) {
-    return std::size_t((g.nx + kWidth - 1) / kWidth) * std::size_t((g.ny + Rows - 1) / Rows);
-  }
-  __device__ static bool cell(GridDims g, int k0, std::size_t w, int lane, std::size_t& c) {
-    const std::size_t xs = std::size_t((g.nx + kWidth - 1) / kWidth), ys = std::size_t((g.ny + Rows - 1) / Rows);
-    const std::size_t k = std::size_t(k0) + w / (xs * ys), rest = w % (xs * ys);
-    const int i = int(rest % xs) * kWidth + lane % kWidth, j = int(rest / xs) * Rows + lane / kWidth;
-    if (i >= g.nx || j >= g.ny) return false;
-    c = g.index(i, j, int(k));
-    return true;
-  }
-};
 
 template <int EntryQueue, int PairQueue, int Rows>
 __global__ void __launch_bounds__(kQueueWarps * 32)
@@ -136,7 +119,7 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   const int warp = int(threadIdx.x >> 5), lane = int(threadIdx.x & 31u);
   const std::size_t w = std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp);
   std::size_t c = 0;
-  const bool inside = w < warps && WarpShape<Rows>::cell(g, k0, w, lane, c);
+  const bool inside = w < warps && ExactWarpShape<Rows>::cell(g, k0, w, lane, c);
   Vec4 pa{0, 0, 0, 0}, va{0, 0, 0, 0};
   std::uint32_t id = 0xffffffffu;
   if (inside) {
@@ -261,7 +244,7 @@ template <int EntryQueue, int PairQueue, int Rows>
 void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
                   const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
                   unsigned* maxima, cudaStream_t st) {
-  const std::size_t warps = WarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
+  const std::size_t warps = ExactWarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
   const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
   interactQueued<EntryQueue, PairQueue, Rows>
       <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);

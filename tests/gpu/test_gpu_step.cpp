@@ -264,8 +264,8 @@ TEST_F(GpuTest, LayersSamplesAndBadCellAsCpu) {
 // two buffers of 36 bytes a cell (WCSPH's Verlet memory and results live in buffer B) and small
 // arrays. Per real particle that is under 96 bytes for Mueller's grid, whose fillers take less than
 // a layer. That is the paper's stencil: the exact grid (the default search) adds its entries, their
-// sort and its bins. At dp 0.02 (the default scene's
-// spacing before it became 0.025): in a smaller scene the arrays of fixed size are a larger share.
+// sort and its bins. At dp 0.02 (the default scene's spacing before it became 0.025): in a smaller
+// scene the arrays of fixed size are a larger share.
 TEST_F(GpuTest, StageTimesCountSteps) {
   for (const char* model : {"mueller", "wcsph"}) {
     SCOPED_TRACE(model);
