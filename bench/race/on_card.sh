@@ -9,6 +9,8 @@
 #   tests   ctest -L gpu in both builds (GPU_TESTS: a ctest -R filter; default: every GPU test)
 #   race    bench/race/run_race.sh (DPS, CODES, NSTEPS as there)
 #   ncu     Nsight Compute on the exact grid's interaction kernel at the last of DPS
+#   ncusrc  Nsight Compute's source counters (instructions and stalls per line) of the interaction
+#           of each of NCU_SEARCHES (default "grid uniform") at NCU_DP (default 0.00428)
 #   valid   SPHERIC 2 at each of VALID_DPS (default 0.02) with each of VALID_SEARCHES (default "grid
 #           uniform"), the whole 6 s (validation/run.sh spheric2; probes, summary, result JSON kept)
 # Carry .device and .peer (../shared/peer). Logs go under $OUT, the table last.
@@ -60,6 +62,26 @@ for ph in $phases; do
         --out /tmp/ncu_grid >$O/ncu_grid.txt 2>&1
       note "ncu grid: rc=$?"
       grep -E 'interact[A-Z]|SM Throughput|DRAM Throughput|Compute \(SM\)|Achieved Occupancy|Registers Per|Duration|Executed Ipc' $O/ncu_grid.txt | head -20
+      ;;
+    ncusrc)
+      # Where the instructions go: per source line (SourceCounters, -lineinfo), for each search of
+      # NCU_SEARCHES (default "grid uniform") at NCU_DP; the report, its details and its source page.
+      dp=${NCU_DP:-0.00428}
+      for search in ${NCU_SEARCHES:-grid uniform}; do
+        (( $(left) > 40 )) || break
+        rep=/tmp/ncusrc_$search
+        timeout $(( $(left) - 20 )) ncu --kernel-name regex:'^interact' --launch-skip 20 --launch-count 1 \
+          --section SourceCounters --section WarpStateStats --section InstructionStats --section SpeedOfLight \
+          --section MemoryWorkloadAnalysis_Tables --import-source yes -f -o $rep \
+          $fast/ngrid run "$root/scenes/dsph_dambreak.toml" --set physics.spacing=$dp --steps 25 --backend cuda --quiet \
+          --neighbors $search --out /tmp/ncusrc_run_$search >$O/ncusrc_$search.log 2>&1
+        note "ncu source $search: rc=$?"
+        ncu --import $rep.ncu-rep --page details >$O/ncusrc_${search}_details.txt 2>&1
+        ncu --import $rep.ncu-rep --page source --csv --print-source cuda,sass >$O/ncusrc_${search}_source.csv 2>&1 ||
+          ncu --import $rep.ncu-rep --page source --csv >$O/ncusrc_${search}_source.csv 2>&1
+        cp $rep.ncu-rep $O/ 2>/dev/null
+        grep -E 'Executed Instructions  |Warp Cycles Per Issued|Stall|Duration' $O/ncusrc_${search}_details.txt | head -12
+      done
       ;;
     valid)
       # ngrid itself here; the comparison with the experiment runs where numpy and matplotlib are
