@@ -1,6 +1,7 @@
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_scan.cuh>
 
+#include <cstdlib>
 #include <stdexcept>
 
 #include "exact_search.cuh"
@@ -240,6 +241,187 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   blockMaxima(m, scratch, maxima);
 }
 
+// The WCSPH interaction, flattened: a warp per 32 cells (ExactWarpShape<Rows>) as interactQueued,
+// but a round tests one candidate cell per lane instead of a whole entry, so that lanes whose
+// entries hold different numbers of cells stay in step. Each lane keeps its open entry (first cell,
+// the cells still to test), a ring of queued entries (first cell, masks) and a ring of neighbours.
+// The warp runs, in this order of priority: pair rounds while every active lane has a neighbour
+// queued (or one lane's ring is full); runs of cell rounds while every active lane has a cell to test
+// (as many as the lanes' room allows), or one lane's entry ring is full; else the next entry of the
+// scan within reach of the warp's box, offered to every lane; at the end, partial rounds until every
+// queue is empty. Each lane adds its neighbours in the search's order, the CPU's.
+template <int EntryQueue, int PairQueue, int Rows>
+__global__ void __launch_bounds__(kQueueWarps * 32)
+    interactFlat(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
+                 const SearchEntry* entries, const std::uint32_t* binStart, SphParams p, float h2Push,
+                 unsigned* maxima) {
+  static_assert((EntryQueue & (EntryQueue - 1)) == 0 && (PairQueue & (PairQueue - 1)) == 0, "rings of 2^n");
+  __shared__ std::uint32_t entryQ[kQueueWarps][EntryQueue][2][32];
+  __shared__ std::uint32_t pairQ[kQueueWarps][PairQueue][32];
+  __shared__ float scratch[kMaximaScratchFloats];
+  const int warp = int(threadIdx.x >> 5), lane = int(threadIdx.x & 31u);
+  const std::size_t w = std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp);
+  std::size_t c = 0;
+  const bool inside = w < warps && ExactWarpShape<Rows>::cell(g, k0, w, lane, c);
+  Vec4 pa{0, 0, 0, 0}, va{0, 0, 0, 0};
+  std::uint32_t id = 0xffffffffu;
+  if (inside) {
+    pa = src.posp[c];
+    va = src.veld[c];
+    id = src.id[c];
+  }
+  const bool active = id < p.nReal;
+  const bool fluid = isFluid(id, p);
+  StepMaxima m;
+  WcsphAccumulator acc;
+  if (__any_sync(kFull, active)) {
+    const float inf = __int_as_float(0x7f800000);
+    const float wlx = warpMin(active ? pa.x : inf), wly = warpMin(active ? pa.y : inf),
+                wlz = warpMin(active ? pa.z : inf);
+    const float whx = warpMax(active ? pa.x : -inf), why = warpMax(active ? pa.y : -inf),
+                whz = warpMax(active ? pa.z : -inf);
+    std::uint32_t* qe = &entryQ[warp][0][0][lane];
+    std::uint32_t* qp = &pairQ[warp][0][lane];
+    int h1 = 0, t1 = 0, h2 = 0, t2 = 0;
+    const std::uint32_t self = std::uint32_t(c);
+    // The lane's open entry: its first cell, the cells still to test (mask bits), its fluid cells.
+    std::uint32_t curFirst = 0, curMask = 0, curFluid = 0;
+    constexpr std::uint32_t kBoundaryBit = 0x80000000u;
+    const std::uint32_t fluidId = 0, boundaryId = p.nFluid;
+    constexpr std::uint32_t kNone = 0xffffffffu;
+
+    auto pairRound = [&]() {
+      if (t2 != h2) {
+        const std::uint32_t q = qp[(h2 & (PairQueue - 1)) * 32];
+        ++h2;
+        const std::uint32_t j = q & ~kBoundaryBit;
+        const Vec4 pb = src.posp[j], vb = src.veld[j];
+        const std::uint32_t idb = (q & kBoundaryBit) ? boundaryId : fluidId;
+        if (fluid) acc.addFluid(pa, va, pb, vb, idb, p);
+        else acc.addBoundary(pa, va, pb, vb, idb, p);
+      }
+    };
+    auto cellRound = [&]() {
+      if (curMask == 0 && t1 != h1) {
+        const int slot = (h1 & (EntryQueue - 1)) * 64;
+        ++h1;
+        curFirst = qe[slot];
+        const std::uint32_t masks = qe[slot + 32];
+        curFluid = masks >> 16;
+        curMask = fluid ? (masks & 0xffffu) : curFluid;
+      }
+      if (curMask) {
+        const int t = __ffs(int(curMask)) - 1;
+        curMask &= curMask - 1;
+        const std::uint32_t j = curFirst + std::uint32_t(t);
+        if (j != self) {
+          const Vec4 pb = src.posp[j];
+          const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+          if (dx * dx + dy * dy + dz * dz < h2Push) {
+            qp[(t2 & (PairQueue - 1)) * 32] = j | (((curFluid >> t) & 1u) ? 0u : kBoundaryBit);
+            ++t2;
+          }
+        }
+      }
+    };
+
+    // The scan's cursor: bins (z, y) of the warp's window, each one range [e, e1) of the entries,
+    // read 32 at a time; `near` marks the entries of the chunk within reach of the warp's box.
+    const BinWindow bw = binWindow(spec, wlx, wly, wlz, whx, why, whz);
+    int z = bw.z0, y = bw.y0;
+    std::uint32_t base = binStart[spec.binIndex(bw.x0, y, z)], e1 = binStart[spec.binIndex(bw.x1, y, z) + 1];
+    SearchEntry en{{0, 0, 0, 0}, {0, 0, 0, 0}};
+    unsigned near = 0;
+    bool scanning = true;
+    for (;;) {
+      const int n2 = t2 - h2;
+      // Every active lane has `ready` neighbours queued: that many full rounds need no vote between.
+      const unsigned ready = __reduce_min_sync(kFull, active ? unsigned(n2) : kNone);
+      if (ready > 0) {
+        for (unsigned r = 0; r < ready; ++r) pairRound();
+        continue;
+      }
+      if (__any_sync(kFull, n2 >= PairQueue)) {
+        pairRound();
+        continue;
+      }
+      const int n1 = t1 - h1;
+      const bool avail = curMask != 0 || n1 > 0;
+      const bool allAvail = __all_sync(kFull, avail || !active);
+      if (allAvail || __any_sync(kFull, n1 >= EntryQueue) || (!scanning && __any_sync(kFull, avail))) {
+        // As many cell rounds as every lane has cells for and room to queue their neighbours.
+        const unsigned cells = unsigned(__popc(curMask)) + (n1 > 0 ? 1u : 0u);
+        const unsigned room = unsigned(PairQueue - n2);
+        const unsigned least = __reduce_min_sync(kFull, (active && avail) ? min(cells, room) : kNone);
+        const unsigned runs = least == kNone ? 1u : max(1u, min(least, 16u));
+        for (unsigned r = 0; r < runs; ++r) cellRound();
+        continue;
+      }
+      if (scanning) {
+        if (near == 0) {
+          // The next chunk of the scan, or the next row of bins.
+          while (base >= e1) {
+            if (++y > bw.y1) {
+              y = bw.y0;
+              if (++z > bw.z1) break;
+            }
+            base = binStart[spec.binIndex(bw.x0, y, z)];
+            e1 = binStart[spec.binIndex(bw.x1, y, z) + 1];
+          }
+          if (z > bw.z1) {
+            scanning = false;
+            continue;
+          }
+          const std::uint32_t me = base + std::uint32_t(lane);
+          bool ok = false;
+          if (me < e1) {
+            en = entries[me];
+            ok = boxDistance2(wlx, wly, wlz, whx, why, whz, en) < spec.reach2;
+          }
+          near = __ballot_sync(kFull, ok);
+          base += 32;
+          continue;
+        }
+        // The chunk's entries within reach of the warp's box, offered to every lane, as many as every
+        // lane's entry ring has room for.
+        const unsigned room1 = __reduce_min_sync(kFull, active ? unsigned(EntryQueue - n1) : kNone);
+        for (unsigned r = 0; r < room1 && near; ++r) {
+          const int t = __ffs(int(near)) - 1;
+          near &= near - 1;
+          SearchEntry box{{__shfl_sync(kFull, en.lo.x, t), __shfl_sync(kFull, en.lo.y, t),
+                           __shfl_sync(kFull, en.lo.z, t), __shfl_sync(kFull, en.lo.w, t)},
+                          {__shfl_sync(kFull, en.hi.x, t), __shfl_sync(kFull, en.hi.y, t),
+                           __shfl_sync(kFull, en.hi.z, t), __shfl_sync(kFull, en.hi.w, t)}};
+          const std::uint32_t masks = entryMasks(box);
+          if (active && (fluid || (masks >> 16)) &&
+              boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, box) < spec.reach2) {
+            const int slot = (t1 & (EntryQueue - 1)) * 64;
+            qe[slot] = entryCell(box);
+            qe[slot + 32] = masks;
+            ++t1;
+          }
+        }
+        continue;
+      }
+      if (!__any_sync(kFull, n2 > 0)) break;
+      pairRound();
+    }
+  }
+  if (inside) res[c] = finishInteraction(acc, va, id, p, m);
+  blockMaxima(m, scratch, maxima);
+}
+
+template <int EntryQueue, int PairQueue, int Rows>
+void launchFlat(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
+                const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
+                unsigned* maxima, cudaStream_t st) {
+  const std::size_t warps = ExactWarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
+  const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
+  interactFlat<EntryQueue, PairQueue, Rows>
+      <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
+  NGRID_CUDA_CHECK_LAUNCH("interactFlat (exact grid)");
+}
+
 template <int EntryQueue, int PairQueue, int Rows>
 void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
                   const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
@@ -261,6 +443,17 @@ void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
   else if (gather == "tiled4") variant_ = Variant::Row;
   else if (gather != "direct")
     throw std::invalid_argument("gpu.gather must be tiled, tiled1, tiled4 or direct, got \"" + gather + "\"");
+  // An experiment's switch of the default kernel (bench/race/run_race.sh's gridk-NAME codes); said so
+  // in describe(), that is on every run's device line and summary.
+  experiment_ = 0;
+  if (const char* k = std::getenv("NGRID_EXACT_KERNEL")) {
+    const std::string name = k;
+    if (name == "queued") experiment_ = 1;
+    else if (name == "flat8x32") experiment_ = 2;
+    else if (name == "flat8x64") experiment_ = 3;
+    else if (name != "flat16x32")
+      throw std::invalid_argument("NGRID_EXACT_KERNEL must be queued, flat8x32, flat8x64 or flat16x32, got \"" + name + "\"");
+  }
 }
 
 void ExactGather::reserve(std::size_t bricks, std::size_t entries) {
@@ -342,6 +535,18 @@ void ExactGather::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
   // Neighbours are queued a hair beyond the support, so that no rounding of the test here (the fast
   // build contracts to FMA) drops a pair that the pair term's own test keeps.
   const float h2Push = p.h2 * (1.0f + 1e-4f);
+  if (variant_ == Variant::Block) {
+    switch (experiment_) {
+      case 1:
+        return launchQueued<8, 16, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      case 2:
+        return launchFlat<8, 32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      case 3:
+        return launchFlat<8, 64, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      default:
+        return launchFlat<16, 32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+    }
+  }
   switch (variant_) {
     case Variant::RowLarge:
       return launchQueued<16, 32, 1>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);

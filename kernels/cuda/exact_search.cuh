@@ -37,7 +37,11 @@ class ExactGather {
   std::size_t entries() const { return entries_; }
   std::string describe() const {
     if (!tiled_) return "exact grid, direct";
-    return variant_ == Variant::Block ? "exact grid, warp queues, 8x4 warps"
+    static const char* const kBlock[] = {"exact grid, flat warp queues 16/32, 8x4 warps",
+                                         "EXPERIMENT exact grid, warp queues 8/16, 8x4 warps",
+                                         "EXPERIMENT exact grid, flat warp queues 8/32, 8x4 warps",
+                                         "EXPERIMENT exact grid, flat warp queues 8/64, 8x4 warps"};
+    return variant_ == Variant::Block ? kBlock[experiment_]
                                       : variant_ == Variant::RowLarge ? "exact grid, warp queues 16/32, row warps"
                                                                       : "exact grid, warp queues, row warps";
   }
@@ -49,6 +53,7 @@ class ExactGather {
   DeviceInfo dev_;
   bool tiled_ = true;
   Variant variant_ = Variant::Block;
+  int experiment_ = 0;  // NGRID_EXACT_KERNEL: 0 the default, 1 queued, 2 flat 8/32, 3 flat 8/64
   ExactSearchSpec spec_;
   std::size_t entries_ = 0;            // of the last build
   DeviceArray<std::uint32_t> counts_;  // per brick, its entries (and a 0 at [bricks])

@@ -277,7 +277,11 @@ TEST_F(GpuTest, StageTimesCountSteps) {
     for (int i = 0; i < 3; ++i) sim.advance();
     const StageTimes t = sim.solver().takeTimes();
     EXPECT_EQ(t.steps, 3);
-    for (double ms : t.ms) EXPECT_GT(ms, 0.0);
+    // The stencil builds no search: its kSearch stage stays 0, every other stage ran.
+    for (int st = 0; st < kStages; ++st) {
+      if (st == kSearch) EXPECT_EQ(t.ms[st], 0.0);
+      else EXPECT_GT(t.ms[st], 0.0) << "stage " << st;
+    }
     const StageTimes u = sim.solver().takeTimes();
     EXPECT_EQ(u.steps, 0);
     for (double ms : u.ms) EXPECT_EQ(ms, 0.0);
