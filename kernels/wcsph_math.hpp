@@ -100,6 +100,15 @@ struct WcsphAccumulator {
   float tensileA = 0.0f;                  // the cubic's tensile term of a, computed at its first pair
   bool tensileReady = false;
 
+  // The cubic's tensile term of a fluid particle a before its first pair (else computed there): the
+  // same value, without a test at every pair (the warp kernels).
+  NGRID_HD void prime(const Vec4& pa, const Vec4& va, const SphParams& p) {
+    if (p.kernel == kKernelCubic) {
+      tensileA = tensileTerm(pa.w, va.w);
+      tensileReady = true;
+    }
+  }
+
   // A fluid particle a (position pa with pressure in .w, velocity va with density in .w) and one
   // neighbour b of id idb.
   NGRID_HD void addFluid(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& vb, std::uint32_t idb,

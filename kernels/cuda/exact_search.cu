@@ -274,6 +274,7 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   const bool fluid = isFluid(id, p);
   StepMaxima m;
   WcsphAccumulator acc;
+  if (fluid) acc.prime(pa, va, p);
   if (__any_sync(kFull, active)) {
     const float inf = __int_as_float(0x7f800000);
     const float wlx = warpMin(active ? pa.x : inf), wly = warpMin(active ? pa.y : inf),
