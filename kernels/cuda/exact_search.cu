@@ -250,8 +250,8 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
 // (as many as the lanes' room allows), or one lane's entry ring is full; else the next entry of the
 // scan within reach of the warp's box, offered to every lane; at the end, partial rounds until every
 // queue is empty. Each lane adds its neighbours in the search's order, the CPU's.
-template <int EntryQueue, int PairQueue, int Rows>
-__global__ void __launch_bounds__(kQueueWarps * 32)
+template <int EntryQueue, int PairQueue, int Rows, int MinBlocks = 1>
+__global__ void __launch_bounds__(kQueueWarps * 32, MinBlocks)
     interactFlat(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
                  const SearchEntry* entries, const std::uint32_t* binStart, SphParams p, float h2Push,
                  unsigned* maxima) {
@@ -412,13 +412,13 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   blockMaxima(m, scratch, maxima);
 }
 
-template <int EntryQueue, int PairQueue, int Rows>
+template <int EntryQueue, int PairQueue, int Rows, int MinBlocks = 1>
 void launchFlat(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
                 const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
                 unsigned* maxima, cudaStream_t st) {
   const std::size_t warps = ExactWarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
   const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
-  interactFlat<EntryQueue, PairQueue, Rows>
+  interactFlat<EntryQueue, PairQueue, Rows, MinBlocks>
       <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
   NGRID_CUDA_CHECK_LAUNCH("interactFlat (exact grid)");
 }
@@ -452,8 +452,10 @@ void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
     if (name == "queued") experiment_ = 1;
     else if (name == "flat8x32") experiment_ = 2;
     else if (name == "flat8x64") experiment_ = 3;
+    else if (name == "flat16x32o8") experiment_ = 4;
     else if (name != "flat16x32")
-      throw std::invalid_argument("NGRID_EXACT_KERNEL must be queued, flat8x32, flat8x64 or flat16x32, got \"" + name + "\"");
+      throw std::invalid_argument(
+          "NGRID_EXACT_KERNEL must be queued, flat8x32, flat8x64, flat16x32o8 or flat16x32, got \"" + name + "\"");
   }
 }
 
@@ -544,6 +546,9 @@ void ExactGather::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
         return launchFlat<8, 32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
       case 3:
         return launchFlat<8, 64, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      case 4:
+        return launchFlat<16, 32, 4, 8>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima,
+                                        st);
       default:
         return launchFlat<16, 32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
     }

@@ -40,7 +40,8 @@ class ExactGather {
     static const char* const kBlock[] = {"exact grid, flat warp queues 16/32, 8x4 warps",
                                          "EXPERIMENT exact grid, warp queues 8/16, 8x4 warps",
                                          "EXPERIMENT exact grid, flat warp queues 8/32, 8x4 warps",
-                                         "EXPERIMENT exact grid, flat warp queues 8/64, 8x4 warps"};
+                                         "EXPERIMENT exact grid, flat warp queues 8/64, 8x4 warps",
+                                         "EXPERIMENT exact grid, flat warp queues 16/32, 8x4 warps, 8 blocks an SM"};
     return variant_ == Variant::Block ? kBlock[experiment_]
                                       : variant_ == Variant::RowLarge ? "exact grid, warp queues 16/32, row warps"
                                                                       : "exact grid, warp queues, row warps";
@@ -53,7 +54,7 @@ class ExactGather {
   DeviceInfo dev_;
   bool tiled_ = true;
   Variant variant_ = Variant::Block;
-  int experiment_ = 0;  // NGRID_EXACT_KERNEL: 0 the default, 1 queued, 2 flat 8/32, 3 flat 8/64
+  int experiment_ = 0;  // NGRID_EXACT_KERNEL: 0 the default, 1 queued, 2 flat 8/32, 3 flat 8/64, 4 flat 16/32 at 8 blocks an SM
   ExactSearchSpec spec_;
   std::size_t entries_ = 0;            // of the last build
   DeviceArray<std::uint32_t> counts_;  // per brick, its entries (and a 0 at [bricks])
