@@ -173,6 +173,9 @@ struct GpuTuning {
   // "tiled1" / "tiled4" (1 or 4 cells per thread), or "direct" (one thread per cell, neighbours
   // straight from global memory through gatherDensityCell / gatherForcesCell).
   std::string gather = "tiled";
+  // The exact grid's interaction for gather "tiled": "queued" (warp queues, a round opens one entry a
+  // lane) or "flat" (EXPERIMENTAL: a round tests one candidate cell a lane; not yet run on a card).
+  std::string exactKernel = "queued";
   // Rounds of odd-even transposition tried on an unsorted tile of lines before the bitonic network
   // (0: the network only), 0 to kMaxTranspositionRounds.
   int transpositionRounds = kDefaultTranspositionRounds;

@@ -101,6 +101,7 @@ struct Scene {
   // GPU tuning (the CUDA backend; the CPU ignores it): the gather kernels' shape and the rounds of
   // odd-even transposition tried before the bitonic network in the line sorts (README "Scene keys").
   GpuGather gpuGather = GpuGather::Tiled;  // tiled | tiled1 | tiled4 | direct
+  ExactKernel exactKernel = ExactKernel::Queued;  // queued | flat (EXPERIMENTAL)
   int gpuSortRounds = 4;
 
   std::string sourceText;    // the TOML text after --set overrides (for provenance)

@@ -53,6 +53,11 @@ constexpr Choice<GpuGather> kGathers[] = {
     {GpuGather::Direct, "direct", "one thread a cell, neighbours from global memory"},
 };
 
+constexpr Choice<ExactKernel> kExactKernels[] = {
+    {ExactKernel::Queued, "queued", "warp queues: a round opens one entry a lane (measured on the card)"},
+    {ExactKernel::Flat, "flat", "flattened warp queues: a round tests one cell a lane (EXPERIMENTAL, not yet run on a card)"},
+};
+
 constexpr ChoiceTable<PhysicsModel> kModelTable{kModels};
 constexpr ChoiceTable<KernelKind> kKernelTable{kKernels};
 constexpr ChoiceTable<ViscosityModel> kViscosityTable{kViscosities};
@@ -62,6 +67,7 @@ constexpr ChoiceTable<BoundaryModel> kBoundaryTable{kBoundaryModels};
 constexpr ChoiceTable<MdbcExtrapolation> kMdbcTable{kMdbcExtrapolations};
 constexpr ChoiceTable<OutputFormat> kFormatTable{kFormats};
 constexpr ChoiceTable<GpuGather> kGatherTable{kGathers};
+constexpr ChoiceTable<ExactKernel> kExactKernelTable{kExactKernels};
 
 }  // namespace
 
@@ -74,5 +80,6 @@ const ChoiceTable<BoundaryModel>& choicesOf(BoundaryModel) { return kBoundaryTab
 const ChoiceTable<MdbcExtrapolation>& choicesOf(MdbcExtrapolation) { return kMdbcTable; }
 const ChoiceTable<OutputFormat>& choicesOf(OutputFormat) { return kFormatTable; }
 const ChoiceTable<GpuGather>& choicesOf(GpuGather) { return kGatherTable; }
+const ChoiceTable<ExactKernel>& choicesOf(ExactKernel) { return kExactKernelTable; }
 
 }  // namespace ngrid

@@ -15,6 +15,9 @@ namespace ngrid {
 
 // gpu.gather: the shape of the CUDA backend's gathers (its GpuTuning::gather takes the name).
 enum class GpuGather { Tiled, Tiled1, Tiled4, Direct };
+// gpu.exact_kernel: the exact grid's CUDA interaction for gpu.gather = "tiled" (its GpuTuning::exactKernel
+// takes the name): the warp queues, or the flattened warp queues (EXPERIMENTAL: never run on a card).
+enum class ExactKernel { Queued, Flat };
 
 const ChoiceTable<PhysicsModel>& choicesOf(PhysicsModel);      // physics.model
 const ChoiceTable<KernelKind>& choicesOf(KernelKind);          // physics.kernel
@@ -25,5 +28,6 @@ const ChoiceTable<MdbcExtrapolation>& choicesOf(MdbcExtrapolation);  // boundary
 const ChoiceTable<ProbeKind>& choicesOf(ProbeKind);            // [[probe]] kind
 const ChoiceTable<OutputFormat>& choicesOf(OutputFormat);      // output.format
 const ChoiceTable<GpuGather>& choicesOf(GpuGather);            // gpu.gather
+const ChoiceTable<ExactKernel>& choicesOf(ExactKernel);        // gpu.exact_kernel
 
 }  // namespace ngrid

@@ -108,6 +108,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     const int device = comm_.size > 1 && gpus > 0 ? localRank % gpus : opt.device;
     GpuTuning tuning;
     tuning.gather = nameOf(scene_.gpuGather);
+    tuning.exactKernel = nameOf(scene_.exactKernel);
     tuning.transpositionRounds = scene_.gpuSortRounds;
     std::unique_ptr<NgridBackend> backend = makeNgridBackend(kind, device, tuning);
     std::unique_ptr<HaloTransport> transport = makeHaloTransport(opt.transport, comm_, gpus, gpus > 0 ? device : -1);

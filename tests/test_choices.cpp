@@ -100,6 +100,7 @@ TEST(Choices, EverySceneChoiceRoundTripsThroughItsName) {
                                         {kMdbcShepard, "shepard"}});
   expectRoundTrips(OutputFormat::Vtk,
                    {{OutputFormat::Vtk, "vtk"}, {OutputFormat::Hdf5, "hdf5"}, {OutputFormat::None, "none"}});
+  expectRoundTrips(ExactKernel::Queued, {{ExactKernel::Queued, "queued"}, {ExactKernel::Flat, "flat"}});
   expectRoundTrips(GpuGather::Tiled, {{GpuGather::Tiled, "tiled"},
                                       {GpuGather::Tiled1, "tiled1"},
                                       {GpuGather::Tiled4, "tiled4"},
@@ -114,14 +115,16 @@ TEST(Choices, TheSceneReadsEachChoiceThroughItsTable) {
   EXPECT_EQ(def.diffusionTerm, kDiffusionFourtakas);
   EXPECT_EQ(def.format, OutputFormat::Vtk);
   EXPECT_EQ(def.gpuGather, GpuGather::Tiled);
+  EXPECT_EQ(def.exactKernel, ExactKernel::Queued);
   const Scene set = defaultScene({"physics.kernel=cubic", "physics.viscosity_model=laminar",
                                   "physics.density_diffusion_term=fourtakas_full", "output.format=hdf5",
-                                  "gpu.gather=tiled4"});
+                                  "gpu.gather=tiled4", "gpu.exact_kernel=flat"});
   EXPECT_EQ(set.kernel, kKernelCubic);
   EXPECT_EQ(set.viscosityModel, kViscosityLaminar);
   EXPECT_EQ(set.diffusionTerm, kDiffusionFourtakasFull);
   EXPECT_EQ(set.format, OutputFormat::Hdf5);
   EXPECT_EQ(set.gpuGather, GpuGather::Tiled4);
+  EXPECT_EQ(set.exactKernel, ExactKernel::Flat);
   EXPECT_EQ(defaultScene({"physics.model=mueller"}).model, kModelMueller);
 }
 
@@ -132,6 +135,8 @@ TEST(Choices, ASceneNamesTheKeyAndEveryKnownValue) {
             "scene <default dam break>: physics.model must be one of wcsph, mueller; got \"sph\"");
   EXPECT_EQ(sceneError({"output.format=vtu"}),
             "scene <default dam break>: output.format must be one of vtk, hdf5, none; got \"vtu\"");
+  EXPECT_EQ(sceneError({"gpu.exact_kernel=fast"}),
+            "scene <default dam break>: gpu.exact_kernel must be one of queued, flat; got \"fast\"");
   EXPECT_EQ(sceneError({"gpu.gather=tiled2"}),
             "scene <default dam break>: gpu.gather must be one of tiled, tiled1, tiled4, direct; got \"tiled2\"");
   EXPECT_EQ(sceneError({"physics.viscosity_model=Laminar"}),

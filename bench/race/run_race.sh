@@ -130,12 +130,11 @@ for dp in $dps; do
         [[ $CARD_DRY == 1 ]] || rm -f "$dir/case.bi4"
         ;;
       *)
-        extra=() search=${code%%-*} kernel=()
+        extra=() search=${code%%-*}
         [[ $code == grid-* ]] && extra=(--set "gpu.gather=\"${code#grid-}\"")
-        # gridk-NAME: the exact grid with the experimental interaction kernel NAME
-        # (NGRID_EXACT_KERNEL, kernels/cuda/exact_search.cu).
-        [[ $code == gridk-* ]] && search=grid kernel=(env "NGRID_EXACT_KERNEL=${code#gridk-}")
-        card_run "${code}_$t/log" 300 "${kernel[@]+"${kernel[@]}"}" "$NG" run "$root/scenes/dsph_dambreak.toml" \
+        # gridk-NAME: the exact grid with gpu.exact_kernel = NAME (queued, flat).
+        [[ $code == gridk-* ]] && search=grid extra=(--set "gpu.exact_kernel=\"${code#gridk-}\"")
+        card_run "${code}_$t/log" 300 "$NG" run "$root/scenes/dsph_dambreak.toml" \
           --set physics.spacing="$dp" --steps "$nsteps" --backend cuda --neighbors "$search" --out "$dir" --quiet \
           "${extra[@]+"${extra[@]}"}"
         card_result "ngrid $code at dp $dp" $?

@@ -244,7 +244,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     DeviceScope on(dev_.index);
     sorter_.configure(dev_, t);
     gather_.configure(dev_, t);
-    exact_.configure(dev_, t.gather);
+    exact_.configure(dev_, t.gather, t.exactKernel);
     order_.allocate(1, "the cross-rank check's flag");
   }
   ~CudaNgrid() override { cudaSetDevice(dev_.index); }

@@ -1,7 +1,6 @@
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_scan.cuh>
 
-#include <cstdlib>
 #include <stdexcept>
 
 #include "exact_search.cuh"
@@ -250,8 +249,13 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
 // (as many as the lanes' room allows), or one lane's entry ring is full; else the next entry of the
 // scan within reach of the warp's box, offered to every lane; at the end, partial rounds until every
 // queue is empty. Each lane adds its neighbours in the search's order, the CPU's.
-template <int EntryQueue, int PairQueue, int Rows, int MinBlocks = 1>
-__global__ void __launch_bounds__(kQueueWarps * 32, MinBlocks)
+// gpu.exact_kernel = "flat", EXPERIMENTAL: written for the source counters of interactQueued
+// (2026-12-24, H200, dp 0.00428: the pair terms ran with 14.8 of 32 lanes a round on average, the
+// entries' cells with 17.5, because rounds are forced whenever one lane's short queue fills), and not
+// yet run on a card: neither its equality with the CPU (tests/gpu/test_gpu_exact.cpp runs it) nor
+// its speed is measured.
+template <int EntryQueue, int PairQueue, int Rows>
+__global__ void __launch_bounds__(kQueueWarps * 32)
     interactFlat(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
                  const SearchEntry* entries, const std::uint32_t* binStart, SphParams p, float h2Push,
                  unsigned* maxima) {
@@ -412,13 +416,13 @@ __global__ void __launch_bounds__(kQueueWarps * 32, MinBlocks)
   blockMaxima(m, scratch, maxima);
 }
 
-template <int EntryQueue, int PairQueue, int Rows, int MinBlocks = 1>
+template <int EntryQueue, int PairQueue, int Rows>
 void launchFlat(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
                 const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
                 unsigned* maxima, cudaStream_t st) {
   const std::size_t warps = ExactWarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
   const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
-  interactFlat<EntryQueue, PairQueue, Rows, MinBlocks>
+  interactFlat<EntryQueue, PairQueue, Rows>
       <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
   NGRID_CUDA_CHECK_LAUNCH("interactFlat (exact grid)");
 }
@@ -436,7 +440,7 @@ void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, con
 
 }  // namespace
 
-void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
+void ExactGather::configure(const DeviceInfo& dev, const std::string& gather, const std::string& kernel) {
   dev_ = dev;
   tiled_ = gather != "direct";
   if (gather == "tiled") variant_ = Variant::Block;
@@ -444,19 +448,9 @@ void ExactGather::configure(const DeviceInfo& dev, const std::string& gather) {
   else if (gather == "tiled4") variant_ = Variant::Row;
   else if (gather != "direct")
     throw std::invalid_argument("gpu.gather must be tiled, tiled1, tiled4 or direct, got \"" + gather + "\"");
-  // An experiment's switch of the default kernel (bench/race/run_race.sh's gridk-NAME codes); said so
-  // in describe(), that is on every run's device line and summary.
-  experiment_ = 0;
-  if (const char* k = std::getenv("NGRID_EXACT_KERNEL")) {
-    const std::string name = k;
-    if (name == "queued") experiment_ = 1;
-    else if (name == "flat8x32") experiment_ = 2;
-    else if (name == "flat8x64") experiment_ = 3;
-    else if (name == "flat16x32o8") experiment_ = 4;
-    else if (name != "flat16x32")
-      throw std::invalid_argument(
-          "NGRID_EXACT_KERNEL must be queued, flat8x32, flat8x64, flat16x32o8 or flat16x32, got \"" + name + "\"");
-  }
+  if (kernel != "queued" && kernel != "flat")
+    throw std::invalid_argument("gpu.exact_kernel must be queued or flat, got \"" + kernel + "\"");
+  flat_ = kernel == "flat";
 }
 
 void ExactGather::reserve(std::size_t bricks, std::size_t entries) {
@@ -538,21 +532,8 @@ void ExactGather::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
   // Neighbours are queued a hair beyond the support, so that no rounding of the test here (the fast
   // build contracts to FMA) drops a pair that the pair term's own test keeps.
   const float h2Push = p.h2 * (1.0f + 1e-4f);
-  if (variant_ == Variant::Block) {
-    switch (experiment_) {
-      case 1:
-        return launchQueued<8, 16, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
-      case 2:
-        return launchFlat<8, 32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
-      case 3:
-        return launchFlat<8, 64, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
-      case 4:
-        return launchFlat<16, 32, 4, 8>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima,
-                                        st);
-      default:
-        return launchFlat<16, 32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
-    }
-  }
+  if (variant_ == Variant::Block && flat_)
+    return launchFlat<16, 32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
   switch (variant_) {
     case Variant::RowLarge:
       return launchQueued<16, 32, 1>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);

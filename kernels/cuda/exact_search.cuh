@@ -21,7 +21,9 @@ class ExactGather {
   // the pair terms run with every lane busy; queues of 8 entries and 16 neighbours), "tiled4" (the same
   // with warps of 32 cells of one row, the default until 2026-12-23), "tiled1" (row warps with queues
   // of 16 and 32) or "direct" (a thread per cell, forEachExactNeighbour).
-  void configure(const DeviceInfo& dev, const std::string& gather);
+  // kernel (GpuTuning::exactKernel, for "tiled"): "queued", or "flat" (EXPERIMENTAL: the flattened
+  // warp queues, interactFlat; not yet run on a card).
+  void configure(const DeviceInfo& dev, const std::string& gather, const std::string& kernel);
   void setSpec(const ExactSearchSpec& s) { spec_ = s; }
   // The search over every cell of the state (halo layers included): one synchronisation (the entry
   // count, for the sort).
@@ -37,12 +39,8 @@ class ExactGather {
   std::size_t entries() const { return entries_; }
   std::string describe() const {
     if (!tiled_) return "exact grid, direct";
-    static const char* const kBlock[] = {"exact grid, flat warp queues 16/32, 8x4 warps",
-                                         "EXPERIMENT exact grid, warp queues 8/16, 8x4 warps",
-                                         "EXPERIMENT exact grid, flat warp queues 8/32, 8x4 warps",
-                                         "EXPERIMENT exact grid, flat warp queues 8/64, 8x4 warps",
-                                         "EXPERIMENT exact grid, flat warp queues 16/32, 8x4 warps, 8 blocks an SM"};
-    return variant_ == Variant::Block ? kBlock[experiment_]
+    return variant_ == Variant::Block ? (flat_ ? "exact grid, EXPERIMENTAL flat warp queues 16/32, 8x4 warps"
+                                               : "exact grid, warp queues, 8x4 warps")
                                       : variant_ == Variant::RowLarge ? "exact grid, warp queues 16/32, row warps"
                                                                       : "exact grid, warp queues, row warps";
   }
@@ -54,7 +52,7 @@ class ExactGather {
   DeviceInfo dev_;
   bool tiled_ = true;
   Variant variant_ = Variant::Block;
-  int experiment_ = 0;  // NGRID_EXACT_KERNEL: 0 the default, 1 queued, 2 flat 8/32, 3 flat 8/64, 4 flat 16/32 at 8 blocks an SM
+  bool flat_ = false;  // gpu.exact_kernel = "flat": interactFlat for the Block variant
   ExactSearchSpec spec_;
   std::size_t entries_ = 0;            // of the last build
   DeviceArray<std::uint32_t> counts_;  // per brick, its entries (and a 0 at [bricks])

@@ -53,7 +53,7 @@ TEST_F(GpuTest, OutOfMemorySaysHowManyParticlesFit) {
   EXPECT_NO_THROW(cuda::probeNgridAllocation(0, std::size_t(1) << 20));
 }
 
-// The tuning that the scene keys gpu.gather and gpu.sort_rounds set: a value the kernels do not take
+// The tuning that the scene keys gpu.gather, gpu.exact_kernel and gpu.sort_rounds set: a value the kernels do not take
 // is an error naming the key and the value; the bounds themselves are taken; the CPU backend ignores
 // it; and the environment no longer configures anything.
 TEST_F(GpuTest, BadTuningIsAnErrorNamingTheKeyAndValue) {
@@ -72,6 +72,13 @@ TEST_F(GpuTest, BadTuningIsAnErrorNamingTheKeyAndValue) {
     EXPECT_NE(m.find("gpu.gather"), std::string::npos) << "gather \"" << gather << "\": " << m;
     EXPECT_NE(m.find("\"" + std::string(gather) + "\""), std::string::npos) << m;
     EXPECT_NO_THROW(makeNgridBackend(BackendKind::Cpu, 0, t));
+  }
+  {
+    GpuTuning t;
+    t.exactKernel = "fast";
+    const std::string m = invalid(t);
+    EXPECT_NE(m.find("gpu.exact_kernel"), std::string::npos) << m;
+    EXPECT_NE(m.find("\"fast\""), std::string::npos) << m;
   }
   {
     GpuTuning t;

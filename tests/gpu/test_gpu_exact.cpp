@@ -5,7 +5,8 @@
 //
 // Reproducible build: the state (Verlet memory included), every time step and the simulated time
 // after 45 steps (an Euler step at 40) bit for bit, with every kernel (gpu.gather "tiled", "tiled1",
-// "tiled4": the warp queues of two sizes, warps of a row or of 4 rows; "direct": a thread per cell),
+// "tiled4": the warp queues of two sizes, warps of a row or of 4 rows; "direct": a thread per cell;
+// gpu.exact_kernel "flat": the flattened warp queues of "tiled"),
 // with bricks split (grid.brick_extent 0) too, and Mueller's two gathers. Fast build: one step within the comparator's tolerance, positions matched by id.
 #include <gtest/gtest.h>
 
@@ -86,10 +87,17 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
       const Trace c = runSteps(cpu, start, N, kept);
       ASSERT_EQ(cpu.timeSteps().eulerSteps, 1);
       ASSERT_LT(cpu.timeSteps().min, cpu.timeSteps().max);
-      for (const char* gather : {"tiled", "tiled1", "tiled4", "direct"}) {
-        SCOPED_TRACE(std::string("gpu.gather = ") + gather);
-        Simulation gpu = gridSim("cuda", dsph, {extent, std::string("gpu.gather=") + gather});
-        std::printf("[exact grid, %s, %s] %s\n", dsph ? "dsph" : "default", gather, gpu.solver().device().c_str());
+      // gpu.gather, and the exact grid's kernel for "tiled" (the flattened queues too).
+      const std::vector<std::vector<std::string>> kernels = {
+          {"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.exact_kernel=flat"}, {"gpu.gather=tiled1"},
+          {"gpu.gather=tiled4"}, {"gpu.gather=direct"}};
+      for (const auto& sets : kernels) {
+        const std::string name = sets.size() > 1 ? sets[0] + ", " + sets[1] : sets[0];
+        SCOPED_TRACE(name);
+        std::vector<std::string> all = {extent};
+        all.insert(all.end(), sets.begin(), sets.end());
+        Simulation gpu = gridSim("cuda", dsph, all);
+        std::printf("[exact grid, %s, %s] %s\n", dsph ? "dsph" : "default", name.c_str(), gpu.solver().device().c_str());
         expectSameRun(c, runSteps(gpu, start, N, kept));
       }
     }
@@ -115,9 +123,11 @@ TEST_F(GpuTest, ReproducibleExactGridMuellerEqualsCpu) {
 
 // The fast build (FMA contraction): one step within 8 ulps plus 1e-3 of each particle's displacement.
 TEST_F(GpuTest, FastBuildExactGridOneStepWithinTolerance) {
-  for (bool dsph : {false, true}) {
-    SCOPED_TRACE(dsph ? "DualSPHysics' dam break" : "the default dam break");
-    Simulation cpu = gridSim("cpu", dsph), gpu = gridSim("cuda", dsph);
+  for (bool dsph : {false, true})
+    for (const char* kernel : {"queued", "flat"}) {
+    SCOPED_TRACE(std::string(dsph ? "DualSPHysics' dam break" : "the default dam break") + ", gpu.exact_kernel = " +
+                 kernel);
+    Simulation cpu = gridSim("cpu", dsph), gpu = gridSim("cuda", dsph, {std::string("gpu.exact_kernel=") + kernel});
     const HostState start = jittered(cpu);
     cpu.restore(RunPoint{}, start);
     gpu.restore(RunPoint{}, start);
@@ -132,10 +142,10 @@ TEST_F(GpuTest, FastBuildExactGridOneStepWithinTolerance) {
     for (std::size_t c = 0; c < a.size(); ++c)
       if (a.id[c] < a.nFluid())
         worst = std::max(worst, positionErrorOverTolerance(a.posp[c], xg.at(a.id[c]), x0.at(a.id[c]), 1e-3, 0.0));
-    std::printf("[exact grid, fast build, 1 step, %s] max position error / tolerance %.3g\n", dsph ? "dsph" : "default",
-                worst);
+    std::printf("[exact grid, fast build, 1 step, %s, %s] max position error / tolerance %.3g\n",
+                dsph ? "dsph" : "default", kernel, worst);
     EXPECT_LE(worst, 1.0);
-  }
+    }
 }
 
 // Memory: the state, its Verlet memory and results, the sort scratch and the search's arrays, per
