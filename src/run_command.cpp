@@ -181,7 +181,7 @@ void printStart(const Scene& scene, Simulation& sim) {
   if (scene.exactKernel == ExactKernel::Flat)
     std::fprintf(stderr, "[ngrid] WARNING: gpu.exact_kernel = \"flat\" is EXPERIMENTAL: the flattened warp queues "
                          "have not yet run on a card (neither their equality with the CPU nor their speed); "
-                         "\"queued\", the default, is the measured kernel\n");
+                         "\"queued\", the default, is the measured kernel (the CPU backend ignores the key)\n");
   if (comm.size > 1)
     std::printf("[ngrid] %d ranks, Z slabs of %s, %s halo transport, at least %d layers (a 1-rank run with "
                 "--min-layers %d gives the same state bit for bit)\n",

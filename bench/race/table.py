@@ -27,6 +27,8 @@ NAMES = {
     "grid-direct": "ngrid, exact grid (thread per cell)",
     "grid-tiled1": "ngrid, exact grid (row warps, queues 16/32)",
     "grid-tiled4": "ngrid, exact grid (row warps)",
+    "gridk-queued": "ngrid, exact grid (warp queues)",
+    "gridk-flat": "ngrid, exact grid (flat warp queues, EXPERIMENTAL)",
     "uniform": "ngrid, comparator (cell list)",
     "stencil": "ngrid, paper's stencil",
 }
