@@ -92,12 +92,68 @@ __device__ __forceinline__ float warpMax(float v) {
   return v;
 }
 
-// One lane's particle and its two queues (rings in shared memory, [slot][lane]: no bank conflict).
-struct LaneQueues {
-  std::uint32_t* entries;  // kEntryQueue slots, stride 32
-  std::uint32_t* pairs;    // kPairQueue slots, stride 32
-  int h1 = 0, t1 = 0, h2 = 0, t2 = 0;
+// What the warp kernels share. A lane's particle: the cell c of lane `lane` of warp w
+// (ExactWarpShape<Rows>, counted from layer k0), its state, and whether it is real and fluid.
+struct WarpLane {
+  std::size_t c = 0;
+  bool inside = false, active = false, fluid = false;
+  Vec4 pa{0, 0, 0, 0}, va{0, 0, 0, 0};
+  std::uint32_t id = 0xffffffffu;
 };
+template <int Rows>
+__device__ __forceinline__ WarpLane warpLane(ConstStateView src, GridDims g, int k0, std::size_t warps,
+                                             std::size_t w, int lane, const SphParams& p) {
+  WarpLane a;
+  a.inside = w < warps && ExactWarpShape<Rows>::cell(g, k0, w, lane, a.c);
+  if (a.inside) {
+    a.pa = src.posp[a.c];
+    a.va = src.veld[a.c];
+    a.id = src.id[a.c];
+  }
+  a.active = a.id < p.nReal;
+  a.fluid = isFluid(a.id, p);
+  return a;
+}
+
+// The box of the warp's real particles (every lane calls it).
+struct WarpBox {
+  float lx, ly, lz, hx, hy, hz;
+};
+__device__ __forceinline__ WarpBox warpBox(const WarpLane& a) {
+  const float inf = __int_as_float(0x7f800000);
+  return {warpMin(a.active ? a.pa.x : inf),  warpMin(a.active ? a.pa.y : inf),  warpMin(a.active ? a.pa.z : inf),
+          warpMax(a.active ? a.pa.x : -inf), warpMax(a.active ? a.pa.y : -inf), warpMax(a.active ? a.pa.z : -inf)};
+}
+
+// A queued neighbour: its cell, and in the top bit whether it is a boundary particle (the entry's
+// masks say so), so that the pair terms need no load of its id: they ask only fluid or boundary,
+// and a stand-in id of that kind gives them the same answers (the same bits).
+constexpr std::uint32_t kBoundaryBit = 0x80000000u;
+
+// Cell first + t of an entry (fluidMask: the entry's fluid cells) for lane a: queued into the lane's
+// ring qp (Ring slots, stride 32, tail t2) when within the support (h2Push, a hair beyond it).
+template <int Ring>
+__device__ __forceinline__ void queueIfNeighbour(const WarpLane& a, ConstStateView src, std::uint32_t first, int t,
+                                                 std::uint32_t fluidMask, float h2Push, std::uint32_t* qp, int& t2) {
+  const std::uint32_t j = first + std::uint32_t(t);
+  if (j == std::uint32_t(a.c)) return;
+  const Vec4 pb = src.posp[j];
+  const float dx = a.pa.x - pb.x, dy = a.pa.y - pb.y, dz = a.pa.z - pb.z;
+  if (dx * dx + dy * dy + dz * dz < h2Push) {
+    qp[(t2 & (Ring - 1)) * 32] = j | (((fluidMask >> t) & 1u) ? 0u : kBoundaryBit);
+    ++t2;
+  }
+}
+
+// The pair terms of lane a with its queued neighbour q.
+__device__ __forceinline__ void addQueuedPair(WcsphAccumulator& acc, const WarpLane& a, ConstStateView src,
+                                              std::uint32_t q, const SphParams& p) {
+  const std::uint32_t j = q & ~kBoundaryBit;
+  const Vec4 pb = src.posp[j], vb = src.veld[j];
+  const std::uint32_t idb = (q & kBoundaryBit) ? p.nFluid : 0u;  // a boundary or a fluid id
+  if (a.fluid) acc.addFluid(a.pa, a.va, pb, vb, idb, p);
+  else acc.addBoundary(a.pa, a.va, pb, vb, idb, p);
+}
 
 // The WCSPH interaction, a warp per 32 consecutive cells. The warp scans the bins of its cells' box
 // once; each entry within reach of the box is offered to every lane, which queues it when within
@@ -117,44 +173,18 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   __shared__ std::uint32_t pairQ[kQueueWarps][kPairQueue][32];
   __shared__ float scratch[kMaximaScratchFloats];
   const int warp = int(threadIdx.x >> 5), lane = int(threadIdx.x & 31u);
-  const std::size_t w = std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp);
-  std::size_t c = 0;
-  const bool inside = w < warps && ExactWarpShape<Rows>::cell(g, k0, w, lane, c);
-  Vec4 pa{0, 0, 0, 0}, va{0, 0, 0, 0};
-  std::uint32_t id = 0xffffffffu;
-  if (inside) {
-    pa = src.posp[c];
-    va = src.veld[c];
-    id = src.id[c];
-  }
-  const bool active = id < p.nReal;
-  const bool fluid = isFluid(id, p);
+  const WarpLane a =
+      warpLane<Rows>(src, g, k0, warps, std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp), lane, p);
+  const bool active = a.active, fluid = a.fluid;
+  const Vec4& pa = a.pa;
   StepMaxima m;
   WcsphAccumulator acc;
   if (__any_sync(kFull, active)) {
-    const float inf = __int_as_float(0x7f800000);
-    const float wlx = warpMin(active ? pa.x : inf), wly = warpMin(active ? pa.y : inf),
-                wlz = warpMin(active ? pa.z : inf);
-    const float whx = warpMax(active ? pa.x : -inf), why = warpMax(active ? pa.y : -inf),
-                whz = warpMax(active ? pa.z : -inf);
+    const WarpBox wb = warpBox(a);
     std::uint32_t* qe = &entryQ[warp][0][lane];
     std::uint32_t* qp = &pairQ[warp][0][lane];
     int h1 = 0, t1 = 0, h2 = 0, t2 = 0;
     const int room = kPairQueue - spec.bx;
-    const std::uint32_t self = std::uint32_t(c);
-
-    // A queued neighbour: its cell, and in the top bit whether it is a boundary particle (the entry's
-    // masks say so), so that the pair terms need no load of its id: they ask only fluid or boundary,
-    // and a stand-in id of that kind gives them the same answers (the same bits).
-    constexpr std::uint32_t kBoundaryBit = 0x80000000u;
-    const std::uint32_t fluidId = 0, boundaryId = p.nFluid;
-    auto body = [&](std::uint32_t q) {
-      const std::uint32_t j = q & ~kBoundaryBit;
-      const Vec4 pb = src.posp[j], vb = src.veld[j];
-      const std::uint32_t idb = (q & kBoundaryBit) ? boundaryId : fluidId;
-      if (fluid) acc.addFluid(pa, va, pb, vb, idb, p);
-      else acc.addBoundary(pa, va, pb, vb, idb, p);
-    };
     // Pairs: a round while every active lane has one, or while some lane has no room for an entry.
     auto servePairs = [&](bool drain) {
       for (;;) {
@@ -168,9 +198,9 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
         }
         if (!go) break;
         if (n2 > 0) {
-          const std::uint32_t j = qp[(h2 & (kPairQueue - 1)) * 32];
+          const std::uint32_t q = qp[(h2 & (kPairQueue - 1)) * 32];
           ++h2;
-          body(j);
+          addQueuedPair(acc, a, src, q, p);
         }
       }
     };
@@ -191,23 +221,14 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
           const SearchEntry en = entries[qe[(h1 & (kEntryQueue - 1)) * 32]];
           ++h1;
           const std::uint32_t first = entryCell(en), masks = entryMasks(en), fluidMask = masks >> 16;
-          for (std::uint32_t mk = fluid ? (masks & 0xffffu) : fluidMask; mk; mk &= mk - 1) {
-            const int t = __ffs(int(mk)) - 1;
-            const std::uint32_t j = first + std::uint32_t(t);
-            if (j == self) continue;
-            const Vec4 pb = src.posp[j];
-            const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-            if (dx * dx + dy * dy + dz * dz < h2Push) {
-              qp[(t2 & (kPairQueue - 1)) * 32] = j | (((fluidMask >> t) & 1u) ? 0u : kBoundaryBit);
-              ++t2;
-            }
-          }
+          for (std::uint32_t mk = fluid ? (masks & 0xffffu) : fluidMask; mk; mk &= mk - 1)
+            queueIfNeighbour<kPairQueue>(a, src, first, __ffs(int(mk)) - 1, fluidMask, h2Push, qp, t2);
         }
         servePairs(false);
       }
     };
 
-    const BinWindow w = binWindow(spec, wlx, wly, wlz, whx, why, whz);
+    const BinWindow w = binWindow(spec, wb.lx, wb.ly, wb.lz, wb.hx, wb.hy, wb.hz);
     for (int z = w.z0; z <= w.z1; ++z)
       for (int y = w.y0; y <= w.y1; ++y) {
         const std::uint32_t e0 = binStart[spec.binIndex(w.x0, y, z)], e1 = binStart[spec.binIndex(w.x1, y, z) + 1];
@@ -217,7 +238,7 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
           bool near = false;
           if (e < e1) {
             en = entries[e];
-            near = boxDistance2(wlx, wly, wlz, whx, why, whz, en) < spec.reach2;
+            near = boxDistance2(wb.lx, wb.ly, wb.lz, wb.hx, wb.hy, wb.hz, en) < spec.reach2;
           }
           for (unsigned ballot = __ballot_sync(kFull, near); ballot; ballot &= ballot - 1) {
             const int t = __ffs(int(ballot)) - 1;
@@ -236,7 +257,7 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
     serveEntries(true);
     servePairs(true);
   }
-  if (inside) res[c] = finishInteraction(acc, va, id, p, m);
+  if (a.inside) res[a.c] = finishInteraction(acc, a.va, a.id, p, m);
   blockMaxima(m, scratch, maxima);
 }
 
@@ -264,46 +285,27 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   __shared__ std::uint32_t pairQ[kQueueWarps][PairQueue][32];
   __shared__ float scratch[kMaximaScratchFloats];
   const int warp = int(threadIdx.x >> 5), lane = int(threadIdx.x & 31u);
-  const std::size_t w = std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp);
-  std::size_t c = 0;
-  const bool inside = w < warps && ExactWarpShape<Rows>::cell(g, k0, w, lane, c);
-  Vec4 pa{0, 0, 0, 0}, va{0, 0, 0, 0};
-  std::uint32_t id = 0xffffffffu;
-  if (inside) {
-    pa = src.posp[c];
-    va = src.veld[c];
-    id = src.id[c];
-  }
-  const bool active = id < p.nReal;
-  const bool fluid = isFluid(id, p);
+  const WarpLane a =
+      warpLane<Rows>(src, g, k0, warps, std::size_t(blockIdx.x) * kQueueWarps + std::size_t(warp), lane, p);
+  const bool active = a.active, fluid = a.fluid;
+  const Vec4& pa = a.pa;
   StepMaxima m;
   WcsphAccumulator acc;
-  if (fluid) acc.prime(pa, va, p);
+  if (fluid) acc.prime(pa, a.va, p);
   if (__any_sync(kFull, active)) {
-    const float inf = __int_as_float(0x7f800000);
-    const float wlx = warpMin(active ? pa.x : inf), wly = warpMin(active ? pa.y : inf),
-                wlz = warpMin(active ? pa.z : inf);
-    const float whx = warpMax(active ? pa.x : -inf), why = warpMax(active ? pa.y : -inf),
-                whz = warpMax(active ? pa.z : -inf);
+    const WarpBox wb = warpBox(a);
     std::uint32_t* qe = &entryQ[warp][0][0][lane];
     std::uint32_t* qp = &pairQ[warp][0][lane];
     int h1 = 0, t1 = 0, h2 = 0, t2 = 0;
-    const std::uint32_t self = std::uint32_t(c);
     // The lane's open entry: its first cell, the cells still to test (mask bits), its fluid cells.
     std::uint32_t curFirst = 0, curMask = 0, curFluid = 0;
-    constexpr std::uint32_t kBoundaryBit = 0x80000000u;
-    const std::uint32_t fluidId = 0, boundaryId = p.nFluid;
     constexpr std::uint32_t kNone = 0xffffffffu;
 
     auto pairRound = [&]() {
       if (t2 != h2) {
         const std::uint32_t q = qp[(h2 & (PairQueue - 1)) * 32];
         ++h2;
-        const std::uint32_t j = q & ~kBoundaryBit;
-        const Vec4 pb = src.posp[j], vb = src.veld[j];
-        const std::uint32_t idb = (q & kBoundaryBit) ? boundaryId : fluidId;
-        if (fluid) acc.addFluid(pa, va, pb, vb, idb, p);
-        else acc.addBoundary(pa, va, pb, vb, idb, p);
+        addQueuedPair(acc, a, src, q, p);
       }
     };
     auto cellRound = [&]() {
@@ -318,21 +320,13 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
       if (curMask) {
         const int t = __ffs(int(curMask)) - 1;
         curMask &= curMask - 1;
-        const std::uint32_t j = curFirst + std::uint32_t(t);
-        if (j != self) {
-          const Vec4 pb = src.posp[j];
-          const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-          if (dx * dx + dy * dy + dz * dz < h2Push) {
-            qp[(t2 & (PairQueue - 1)) * 32] = j | (((curFluid >> t) & 1u) ? 0u : kBoundaryBit);
-            ++t2;
-          }
-        }
+        queueIfNeighbour<PairQueue>(a, src, curFirst, t, curFluid, h2Push, qp, t2);
       }
     };
 
     // The scan's cursor: bins (z, y) of the warp's window, each one range [e, e1) of the entries,
     // read 32 at a time; `near` marks the entries of the chunk within reach of the warp's box.
-    const BinWindow bw = binWindow(spec, wlx, wly, wlz, whx, why, whz);
+    const BinWindow bw = binWindow(spec, wb.lx, wb.ly, wb.lz, wb.hx, wb.hy, wb.hz);
     int z = bw.z0, y = bw.y0;
     std::uint32_t base = binStart[spec.binIndex(bw.x0, y, z)], e1 = binStart[spec.binIndex(bw.x1, y, z) + 1];
     SearchEntry en{{0, 0, 0, 0}, {0, 0, 0, 0}};
@@ -381,7 +375,7 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
           bool ok = false;
           if (me < e1) {
             en = entries[me];
-            ok = boxDistance2(wlx, wly, wlz, whx, why, whz, en) < spec.reach2;
+            ok = boxDistance2(wb.lx, wb.ly, wb.lz, wb.hx, wb.hy, wb.hz, en) < spec.reach2;
           }
           near = __ballot_sync(kFull, ok);
           base += 32;
@@ -412,30 +406,21 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
       pairRound();
     }
   }
-  if (inside) res[c] = finishInteraction(acc, va, id, p, m);
+  if (a.inside) res[a.c] = finishInteraction(acc, a.va, a.id, p, m);
   blockMaxima(m, scratch, maxima);
 }
 
-template <int EntryQueue, int PairQueue, int Rows>
-void launchFlat(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
-                const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
-                unsigned* maxima, cudaStream_t st) {
+// A warp kernel over the cells of layers [k0, k1), warps of ExactWarpShape<Rows>.
+using WarpKernel = void (*)(ConstStateView, Vec4*, GridDims, int, std::size_t, ExactSearchSpec, const SearchEntry*,
+                            const std::uint32_t*, SphParams, float, unsigned*);
+template <int Rows>
+void launchWarps(WarpKernel kernel, const char* name, ConstStateView src, Vec4* res, GridDims g, int k0, int k1,
+                 const ExactSearchSpec& spec, const SearchEntry* entries, const std::uint32_t* binStart,
+                 const SphParams& p, float h2Push, unsigned* maxima, cudaStream_t st) {
   const std::size_t warps = ExactWarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
   const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
-  interactFlat<EntryQueue, PairQueue, Rows>
-      <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
-  NGRID_CUDA_CHECK_LAUNCH("interactFlat (exact grid)");
-}
-
-template <int EntryQueue, int PairQueue, int Rows>
-void launchQueued(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const ExactSearchSpec& spec,
-                  const SearchEntry* entries, const std::uint32_t* binStart, const SphParams& p, float h2Push,
-                  unsigned* maxima, cudaStream_t st) {
-  const std::size_t warps = ExactWarpShape<Rows>::perLayer(g) * std::size_t(k1 - k0);
-  const unsigned blocks = unsigned((warps + kQueueWarps - 1) / kQueueWarps);
-  interactQueued<EntryQueue, PairQueue, Rows>
-      <<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
-  NGRID_CUDA_CHECK_LAUNCH("interactQueued (exact grid)");
+  kernel<<<blocks, kQueueWarps * 32, 0, st>>>(src, res, g, k0, warps, spec, entries, binStart, p, h2Push, maxima);
+  checkCuda(cudaGetLastError(), name, __FILE__, __LINE__);
 }
 
 }  // namespace
@@ -532,15 +517,21 @@ void ExactGather::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
   // Neighbours are queued a hair beyond the support, so that no rounding of the test here (the fast
   // build contracts to FMA) drops a pair that the pair term's own test keeps.
   const float h2Push = p.h2 * (1.0f + 1e-4f);
+  const SearchEntry* e = sorted_.get();
+  const std::uint32_t* b = binStart_.get();
   if (variant_ == Variant::Block && flat_)
-    return launchFlat<16, 32, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+    return launchWarps<4>(interactFlat<16, 32, 4>, "launch of interactFlat (exact grid)", src, res, g, k0, k1, spec_, e,
+                          b, p, h2Push, maxima, st);
   switch (variant_) {
     case Variant::RowLarge:
-      return launchQueued<16, 32, 1>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      return launchWarps<1>(interactQueued<16, 32, 1>, "launch of interactQueued (exact grid)", src, res, g, k0, k1,
+                            spec_, e, b, p, h2Push, maxima, st);
     case Variant::Block:
-      return launchQueued<8, 16, 4>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      return launchWarps<4>(interactQueued<8, 16, 4>, "launch of interactQueued (exact grid)", src, res, g, k0, k1,
+                            spec_, e, b, p, h2Push, maxima, st);
     default:
-      return launchQueued<8, 16, 1>(src, res, g, k0, k1, spec_, sorted_.get(), binStart_.get(), p, h2Push, maxima, st);
+      return launchWarps<1>(interactQueued<8, 16, 1>, "launch of interactQueued (exact grid)", src, res, g, k0, k1,
+                            spec_, e, b, p, h2Push, maxima, st);
   }
 }
 

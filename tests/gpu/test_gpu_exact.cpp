@@ -125,26 +125,26 @@ TEST_F(GpuTest, ReproducibleExactGridMuellerEqualsCpu) {
 TEST_F(GpuTest, FastBuildExactGridOneStepWithinTolerance) {
   for (bool dsph : {false, true})
     for (const char* kernel : {"queued", "flat"}) {
-    SCOPED_TRACE(std::string(dsph ? "DualSPHysics' dam break" : "the default dam break") + ", gpu.exact_kernel = " +
-                 kernel);
-    Simulation cpu = gridSim("cpu", dsph), gpu = gridSim("cuda", dsph, {std::string("gpu.exact_kernel=") + kernel});
-    const HostState start = jittered(cpu);
-    cpu.restore(RunPoint{}, start);
-    gpu.restore(RunPoint{}, start);
-    cpu.advance();
-    gpu.advance();
-    EXPECT_NEAR(gpu.timeSteps().last, cpu.timeSteps().last, 1e-4 * cpu.timeSteps().last);
-    const HostState a = cpu.fetch(), b = gpu.fetch();
-    std::map<std::uint32_t, Vec4> x0, xg;
-    for (std::size_t c = 0; c < start.size(); ++c) x0[start.id[c]] = start.posp[c];
-    for (std::size_t c = 0; c < b.size(); ++c) xg[b.id[c]] = b.posp[c];
-    double worst = 0;
-    for (std::size_t c = 0; c < a.size(); ++c)
-      if (a.id[c] < a.nFluid())
-        worst = std::max(worst, positionErrorOverTolerance(a.posp[c], xg.at(a.id[c]), x0.at(a.id[c]), 1e-3, 0.0));
-    std::printf("[exact grid, fast build, 1 step, %s, %s] max position error / tolerance %.3g\n",
-                dsph ? "dsph" : "default", kernel, worst);
-    EXPECT_LE(worst, 1.0);
+      SCOPED_TRACE(std::string(dsph ? "DualSPHysics' dam break" : "the default dam break") + ", gpu.exact_kernel = " +
+                   kernel);
+      Simulation cpu = gridSim("cpu", dsph), gpu = gridSim("cuda", dsph, {std::string("gpu.exact_kernel=") + kernel});
+      const HostState start = jittered(cpu);
+      cpu.restore(RunPoint{}, start);
+      gpu.restore(RunPoint{}, start);
+      cpu.advance();
+      gpu.advance();
+      EXPECT_NEAR(gpu.timeSteps().last, cpu.timeSteps().last, 1e-4 * cpu.timeSteps().last);
+      const HostState a = cpu.fetch(), b = gpu.fetch();
+      std::map<std::uint32_t, Vec4> x0, xg;
+      for (std::size_t c = 0; c < start.size(); ++c) x0[start.id[c]] = start.posp[c];
+      for (std::size_t c = 0; c < b.size(); ++c) xg[b.id[c]] = b.posp[c];
+      double worst = 0;
+      for (std::size_t c = 0; c < a.size(); ++c)
+        if (a.id[c] < a.nFluid())
+          worst = std::max(worst, positionErrorOverTolerance(a.posp[c], xg.at(a.id[c]), x0.at(a.id[c]), 1e-3, 0.0));
+      std::printf("[exact grid, fast build, 1 step, %s, %s] max position error / tolerance %.3g\n",
+                  dsph ? "dsph" : "default", kernel, worst);
+      EXPECT_LE(worst, 1.0);
     }
 }
 
