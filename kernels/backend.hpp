@@ -174,7 +174,7 @@ struct GpuTuning {
   // straight from global memory through gatherDensityCell / gatherForcesCell).
   std::string gather = "tiled";
   // The exact grid's interaction for gather "tiled": "queued" (warp queues, a round opens one entry a
-  // lane) or "flat" (EXPERIMENTAL: a round tests one candidate cell a lane; not yet run on a card).
+  // lane) or "flat" (EXPERIMENTAL: a round tests one candidate cell a lane; exact, measured slower).
   std::string exactKernel = "queued";
   // Rounds of odd-even transposition tried on an unsorted tile of lines before the bitonic network
   // (0: the network only), 0 to kMaxTranspositionRounds.

@@ -214,50 +214,74 @@ WarpCounts exactWarpCounts(ConstStateView src, GridDims g, const ExactSearch& x,
   using Shape = ExactWarpShape<4>;  // the default kernel's warps (gpu.gather "tiled")
   const long long warps = (long long)(Shape::perLayer(g) * std::size_t(k1 - k0));
   WarpCounts t;
-  long long nW = 0, nL = 0, sc = 0, nw = 0, le = 0, lc = 0, lp = 0, me = 0, mc = 0, mp = 0;
-#pragma omp parallel for schedule(dynamic, 16) reduction(+ : nW, nL, sc, nw, le, lc, lp, me, mc, mp)
+  long long nW = 0, nL = 0, sc = 0, nw = 0, le = 0, lc = 0, lp = 0, me = 0, mc = 0, mp = 0, nu = 0, up = 0, bW = 0,
+            bS = 0, bN = 0;
+#pragma omp parallel for schedule(dynamic, 16) reduction(+ : nW, nL, sc, nw, le, lc, lp, me, mc, mp, nu, up, bW, bS, bN)
   for (long long w = 0; w < warps; ++w) {
     std::size_t cells[32];
     int n = 0;
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    float flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};  // fluid lanes
     for (int lane = 0; lane < 32; ++lane) {
       std::size_t c = 0;
       if (!Shape::cell(g, k0, std::size_t(w), lane, c) || src.id[c] >= p.nReal) continue;
       cells[n++] = c;
       const Vec4 q = src.posp[c];
       const float v[3] = {q.x, q.y, q.z};
+      const bool fluid = isFluid(src.id[c], p);
       for (int a = 0; a < 3; ++a) {
         lo[a] = std::min(lo[a], v[a]);
         hi[a] = std::max(hi[a], v[a]);
+        if (fluid) {
+          flo[a] = std::min(flo[a], v[a]);
+          fhi[a] = std::max(fhi[a], v[a]);
+        }
       }
     }
     if (!n) continue;
     ++nW;
     nL += n;
+    const bool noFluidLane = !(flo[0] <= fhi[0]);
     const ExactSearchSpec& s = x.spec;
     const BinWindow bw = binWindow(s, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
     std::vector<std::uint32_t> near;
+    std::vector<char> usable;  // near[i] is of use to some lane (the kernel's WarpBoxes::useful)
     for (int z = bw.z0; z <= bw.z1; ++z)
       for (int y = bw.y0; y <= bw.y1; ++y) {
         const std::uint32_t e0 = x.binStart[s.binIndex(bw.x0, y, z)], e1 = x.binStart[s.binIndex(bw.x1, y, z) + 1];
         sc += e1 - e0;
-        for (std::uint32_t e = e0; e < e1; ++e)
-          if (boxDistance2(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], x.entries[e]) < s.reach2) near.push_back(e);
+        if (noFluidLane) bS += e1 - e0;
+        for (std::uint32_t e = e0; e < e1; ++e) {
+          const SearchEntry& en = x.entries[e];
+          if (!(boxDistance2(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], en) < s.reach2)) continue;
+          near.push_back(e);
+          const bool use = (entryMasks(en) >> 16) != 0 ||
+                           (!noFluidLane && boxDistance2(flo[0], flo[1], flo[2], fhi[0], fhi[1], fhi[2], en) < s.reach2);
+          usable.push_back(use);
+          nu += use;
+        }
       }
     nw += (long long)near.size();
+    if (noFluidLane) {
+      ++bW;
+      bN += (long long)near.size();
+    }
     long long we = 0, wc = 0, wp = 0;
     for (int l = 0; l < n; ++l) {
       const Vec4 pa = src.posp[cells[l]];
       const bool fluidOnly = isBoundary(src.id[cells[l]], p);
       long long ce = 0, cc = 0, cp = 0;
-      for (std::uint32_t e : near) {
-        const SearchEntry& en = x.entries[e];
+      for (std::size_t i = 0; i < near.size(); ++i) {
+        const SearchEntry& en = x.entries[near[i]];
         if (!(boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, en) < s.reach2)) continue;
         ++ce;
         const std::uint32_t masks = entryMasks(en);
         for (std::uint32_t m = fluidOnly ? masks >> 16 : masks & 0xffffu; m; m &= m - 1) {
           ++cc;
-          if (withinSupport(pa, src.posp[entryCell(en) + std::uint32_t(__builtin_ctz(m))], p)) ++cp;
+          if (withinSupport(pa, src.posp[entryCell(en) + std::uint32_t(__builtin_ctz(m))], p)) {
+            ++cp;
+            up += usable[i];
+          }
         }
       }
       le += ce;
@@ -281,6 +305,11 @@ WarpCounts exactWarpCounts(ConstStateView src, GridDims g, const ExactSearch& x,
   t.maxEntries = me;
   t.maxCells = mc;
   t.maxPairs = mp;
+  t.nearUsable = nu;
+  t.usablePairs = up;
+  t.boundaryWarps = bW;
+  t.boundaryScanned = bS;
+  t.boundaryNear = bN;
   return t;
 }
 

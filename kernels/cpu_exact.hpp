@@ -57,6 +57,11 @@ struct WarpCounts {
   long long scanned = 0, nearWarp = 0;          // summed over warps
   long long laneEntries = 0, laneCells = 0, lanePairs = 0;        // summed over real lanes
   long long maxEntries = 0, maxCells = 0, maxPairs = 0;           // summed over warps: the warp's largest lane
+  // The entries near the warp that some lane can use: within reach of the box of its fluid lanes, or
+  // holding fluid and within reach of the box of all its lanes (a boundary lane takes fluid only).
+  long long nearUsable = 0;                                       // summed over warps
+  long long usablePairs = 0;  // the lanes' pairs in those entries: all of lanePairs, or the kernel would lose some
+  long long boundaryWarps = 0, boundaryScanned = 0, boundaryNear = 0;  // warps without a fluid lane
 };
 WarpCounts exactWarpCounts(ConstStateView src, GridDims g, const ExactSearch& x, int k0, int k1, const SphParams& p);
 SearchCounts exactSearchCounts(ConstStateView src, GridDims g, const ExactSearch& x, int k0, int k1,

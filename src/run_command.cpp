@@ -180,8 +180,9 @@ void printStart(const Scene& scene, Simulation& sim) {
                  nameOf(scene.mdbcExtrapolation));
   if (scene.exactKernel == ExactKernel::Flat)
     std::fprintf(stderr, "[ngrid] WARNING: gpu.exact_kernel = \"flat\" is EXPERIMENTAL: the flattened warp queues "
-                         "have not yet run on a card (neither their equality with the CPU nor their speed); "
-                         "\"queued\", the default, is the measured kernel (the CPU backend ignores the key)\n");
+                         "equal the CPU bit for bit but are slower than \"queued\", the default (7.3 against "
+                         "5.1 ms an interaction at 1.2M particles, H200, bench/race/README.md); the CPU "
+                         "backend ignores the key\n");
   if (comm.size > 1)
     std::printf("[ngrid] %d ranks, Z slabs of %s, %s halo transport, at least %d layers (a 1-rank run with "
                 "--min-layers %d gives the same state bit for bit)\n",

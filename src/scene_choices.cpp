@@ -55,7 +55,7 @@ constexpr Choice<GpuGather> kGathers[] = {
 
 constexpr Choice<ExactKernel> kExactKernels[] = {
     {ExactKernel::Queued, "queued", "warp queues: a round opens one entry a lane (measured on the card)"},
-    {ExactKernel::Flat, "flat", "flattened warp queues: a round tests one cell a lane (EXPERIMENTAL, not yet run on a card)"},
+    {ExactKernel::Flat, "flat", "flattened warp queues: a round tests one cell a lane (EXPERIMENTAL: exact, measured slower than queued)"},
 };
 
 constexpr ChoiceTable<PhysicsModel> kModelTable{kModels};

@@ -167,6 +167,10 @@ nlohmann::json searchJson(Simulation& sim) {
                   {"real_lanes_per_warp", nl / nw},
                   {"entries_scanned_per_warp", double(w.scanned) / nw},
                   {"entries_near_warp_box", double(w.nearWarp) / nw},
+                  {"entries_near_usable", double(w.nearUsable) / nw},
+                  {"warps_without_fluid", w.boundaryWarps},
+                  {"entries_scanned_without_fluid", w.boundaryWarps ? double(w.boundaryScanned) / double(w.boundaryWarps) : 0.0},
+                  {"entries_near_without_fluid", w.boundaryWarps ? double(w.boundaryNear) / double(w.boundaryWarps) : 0.0},
                   {"lane_entries", double(w.laneEntries) / nl},
                   {"lane_cells", double(w.laneCells) / nl},
                   {"lane_pairs", double(w.lanePairs) / nl},
@@ -176,7 +180,9 @@ nlohmann::json searchJson(Simulation& sim) {
                   {"note", "the CUDA kernel's warps of 8 x 4 cells: per warp with a real particle, the entries its "
                            "bins hold and those within reach of its box; per real lane (mean), and the warp's "
                            "largest lane (mean over warps), the entries within reach of its particle, the cells "
-                           "it tests and the pairs it keeps"}};
+                           "it tests and the pairs it keeps; of the entries near the box, those some lane can use "
+                           "(near the box of its fluid lanes, or holding fluid); the warps without a fluid lane, "
+                           "and the entries they scan and find near their box"}};
   }
   return j;
 }

@@ -83,6 +83,11 @@ void expectWarpsSeeTheSearch(const HostState& s, const Simulation& sim, int step
   EXPECT_LE(w.laneEntries, w.nearWarp * 32) << "step " << step;
   EXPECT_LE(w.nearWarp, w.scanned) << "step " << step;
   EXPECT_GE(w.maxPairs * 32, w.lanePairs) << "step " << step;  // the largest lane of each warp, 32 lanes at most
+  // The CUDA kernels offer a warp only the entries of use to one of its lanes (WarpBoxes::useful):
+  // every pair lies in one of those.
+  EXPECT_LE(w.nearUsable, w.nearWarp) << "step " << step;
+  EXPECT_EQ(w.usablePairs, w.lanePairs) << "the entries a warp skips hold pairs, step " << step;
+  EXPECT_LE(w.boundaryNear, w.nearWarp) << "step " << step;
 }
 
 struct Checked {

@@ -115,14 +115,30 @@ __device__ __forceinline__ WarpLane warpLane(ConstStateView src, GridDims g, int
   return a;
 }
 
-// The box of the warp's real particles (every lane calls it).
+// The box of the warp's particles for which `in` holds (every lane calls it); empty (lo = +inf,
+// hi = -inf, at infinite distance from every entry) when it holds for none.
 struct WarpBox {
   float lx, ly, lz, hx, hy, hz;
+  __device__ float distance2(const SearchEntry& e) const { return boxDistance2(lx, ly, lz, hx, hy, hz, e); }
 };
-__device__ __forceinline__ WarpBox warpBox(const WarpLane& a) {
+__device__ __forceinline__ WarpBox warpBox(const WarpLane& a, bool in) {
   const float inf = __int_as_float(0x7f800000);
-  return {warpMin(a.active ? a.pa.x : inf),  warpMin(a.active ? a.pa.y : inf),  warpMin(a.active ? a.pa.z : inf),
-          warpMax(a.active ? a.pa.x : -inf), warpMax(a.active ? a.pa.y : -inf), warpMax(a.active ? a.pa.z : -inf)};
+  return {warpMin(in ? a.pa.x : inf),  warpMin(in ? a.pa.y : inf),  warpMin(in ? a.pa.z : inf),
+          warpMax(in ? a.pa.x : -inf), warpMax(in ? a.pa.y : -inf), warpMax(in ? a.pa.z : -inf)};
+}
+// The warp's boxes: all its real particles, and its fluid ones. A fluid lane takes every entry within
+// reach of it, a boundary lane only those holding fluid; so an entry is of use to the warp when it is
+// within reach of the fluid box, or holds fluid and is within reach of the whole box. The second test
+// keeps the walls' warps (boundary particles only, spread along a wall above the water: SPHERIC 2)
+// from offering every lane the entries of the wall beside them, which none of their lanes can use.
+struct WarpBoxes {
+  WarpBox all, fluid;
+  __device__ bool useful(const SearchEntry& e, float reach2) const {
+    return all.distance2(e) < reach2 && ((entryMasks(e) >> 16) != 0 || fluid.distance2(e) < reach2);
+  }
+};
+__device__ __forceinline__ WarpBoxes warpBoxes(const WarpLane& a) {
+  return {warpBox(a, a.active), warpBox(a, a.fluid)};
 }
 
 // A queued neighbour: its cell, and in the top bit whether it is a boundary particle (the entry's
@@ -156,8 +172,8 @@ __device__ __forceinline__ void addQueuedPair(WcsphAccumulator& acc, const WarpL
 }
 
 // The WCSPH interaction, a warp per 32 consecutive cells. The warp scans the bins of its cells' box
-// once; each entry within reach of the box is offered to every lane, which queues it when within
-// reach of its own particle. Queued entries are opened (their cells tested against the support)
+// once; each entry of use to the warp (WarpBoxes) is offered to every lane, which queues it when within
+// reach of its own particle (and, for a boundary lane, when it holds fluid). Queued entries are opened (their cells tested against the support)
 // and the neighbours found are queued again; both queues are served a round at a time while every
 // active lane has one waiting (or one is nearly full), so that the pair terms run with the warp's
 // lanes busy. Each lane adds its neighbours in the order the scan found them: the search's order,
@@ -180,7 +196,8 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   StepMaxima m;
   WcsphAccumulator acc;
   if (__any_sync(kFull, active)) {
-    const WarpBox wb = warpBox(a);
+    const WarpBoxes boxes = warpBoxes(a);
+    const WarpBox& wb = boxes.all;
     std::uint32_t* qe = &entryQ[warp][0][lane];
     std::uint32_t* qp = &pairQ[warp][0][lane];
     int h1 = 0, t1 = 0, h2 = 0, t2 = 0;
@@ -238,15 +255,17 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
           bool near = false;
           if (e < e1) {
             en = entries[e];
-            near = boxDistance2(wb.lx, wb.ly, wb.lz, wb.hx, wb.hy, wb.hz, en) < spec.reach2;
+            near = boxes.useful(en, spec.reach2);
           }
           for (unsigned ballot = __ballot_sync(kFull, near); ballot; ballot &= ballot - 1) {
             const int t = __ffs(int(ballot)) - 1;
             SearchEntry box{{__shfl_sync(kFull, en.lo.x, t), __shfl_sync(kFull, en.lo.y, t),
                              __shfl_sync(kFull, en.lo.z, t), 0.0f},
                             {__shfl_sync(kFull, en.hi.x, t), __shfl_sync(kFull, en.hi.y, t),
-                             __shfl_sync(kFull, en.hi.z, t), 0.0f}};
-            if (active && boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, box) < spec.reach2) {
+                             __shfl_sync(kFull, en.hi.z, t), __shfl_sync(kFull, en.hi.w, t)}};
+            // A boundary lane queues only entries that hold fluid (it opens their fluid cells alone).
+            if (active && (fluid || (entryMasks(box) >> 16)) &&
+                boxDistance2(pa.x, pa.y, pa.z, pa.x, pa.y, pa.z, box) < spec.reach2) {
               qe[(t1 & (kEntryQueue - 1)) * 32] = base + std::uint32_t(t);
               ++t1;
             }
@@ -272,9 +291,9 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
 // queue is empty. Each lane adds its neighbours in the search's order, the CPU's.
 // gpu.exact_kernel = "flat", EXPERIMENTAL: written for the source counters of interactQueued
 // (2026-12-24, H200, dp 0.00428: the pair terms ran with 14.8 of 32 lanes a round on average, the
-// entries' cells with 17.5, because rounds are forced whenever one lane's short queue fills), and not
-// yet run on a card: neither its equality with the CPU (tests/gpu/test_gpu_exact.cpp runs it) nor
-// its speed is measured.
+// entries' cells with 17.5, because rounds are forced whenever one lane's short queue fills). On the
+// card (H200, the day's second session) it equals the CPU bit for bit (tests/gpu/test_gpu_exact.cpp)
+// and is slower: 7.29 against 5.10 ms an interaction at dp 0.00428, 2.68 against 1.97 at 0.0068.
 template <int EntryQueue, int PairQueue, int Rows>
 __global__ void __launch_bounds__(kQueueWarps * 32)
     interactFlat(ConstStateView src, Vec4* res, GridDims g, int k0, std::size_t warps, ExactSearchSpec spec,
@@ -293,7 +312,8 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
   WcsphAccumulator acc;
   if (fluid) acc.prime(pa, a.va, p);
   if (__any_sync(kFull, active)) {
-    const WarpBox wb = warpBox(a);
+    const WarpBoxes boxes = warpBoxes(a);
+    const WarpBox& wb = boxes.all;
     std::uint32_t* qe = &entryQ[warp][0][0][lane];
     std::uint32_t* qp = &pairQ[warp][0][lane];
     int h1 = 0, t1 = 0, h2 = 0, t2 = 0;
@@ -375,7 +395,7 @@ __global__ void __launch_bounds__(kQueueWarps * 32)
           bool ok = false;
           if (me < e1) {
             en = entries[me];
-            ok = boxDistance2(wb.lx, wb.ly, wb.lz, wb.hx, wb.hy, wb.hz, en) < spec.reach2;
+            ok = boxes.useful(en, spec.reach2);
           }
           near = __ballot_sync(kFull, ok);
           base += 32;
