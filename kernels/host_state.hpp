@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/excluded.hpp"
 #include "kernels/particle_state.hpp"
 
 namespace ngrid {
@@ -51,14 +52,14 @@ struct HostState {
   ConstStateView cview() const { return {posp.data(), veld.data(), id.data(), withPrev ? prev.data() : nullptr}; }
 };
 
-// The real particles of s (ids below nReal) in their order, with no grid: what the comparator keeps
-// of the state it is given.
+// The real particles of s (ids below nReal, and the excluded ones: kernels/excluded.hpp) in their
+// order, with no grid: what the comparator keeps of the state it is given.
 inline HostState realParticles(const HostState& s) {
   HostState real;
   real.shapeLike(s);
   real.dims = GridDims{};
   for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < s.nReal) real.pushCell(s, c);
+    if (holdsParticle(s.id[c], s.nReal)) real.pushCell(s, c);
   return real;
 }
 

@@ -69,6 +69,8 @@ struct SphParams {
   float laminar4Nu = 0;         // 4 nu, laminar viscosity (m^2/s)
   float diffusionKhC0 = 0;      // delta 2h c0, density diffusion (m^2/s)
   float diffusionGz = 0;        // rho0 |g| / B (1/m): the hydrostatic part of the diffusion
+  float rhoOutMin = 0, rhoOutMax = 0;  // kg/m^3: a fluid particle whose density leaves [min, max] is
+                                // excluded (kernels/excluded.hpp); both 0: none is
 };
 
 // Mueller: fills the derived coefficients from h, mass and viscosity.

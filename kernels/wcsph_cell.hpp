@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "excluded.hpp"
 #include "hd.hpp"
 #include "ngrid_gather.hpp"
 #include "particle_state.hpp"
@@ -39,13 +40,24 @@ NGRID_HD void interactionCell(ConstStateView src, Vec4* res, std::size_t c, cons
   res[c] = finishInteraction(acc, va, id, p, m);
 }
 
+// Whether a fluid particle of density rho leaves the scene's range (physics.density_out_min / _max):
+// then it is excluded (kernels/excluded.hpp). A density that is not a number leaves it too.
+NGRID_HD bool densityOut(float rho, const SphParams& p) {
+  return p.rhoOutMax > 0.0f && !(rho >= p.rhoOutMin && rho <= p.rhoOutMax);
+}
+
 // One Verlet (or Euler) step of the particle in cell c, in place; returns false if its new state is
-// not finite. Fillers stay as they are.
+// not finite. Fillers stay as they are; a fluid particle whose new density is out of range keeps the
+// state it had and is excluded (its id marked).
 NGRID_HD bool integrateCell(StateView s, const Vec4* res, std::size_t c, const VerletStep& step, const SphParams& p) {
   const std::uint32_t id = s.id[c];
   if (isFiller(id, p)) return true;
   Vec4 pos = s.posp[c], vel = s.veld[c], prev = s.prev[c];
   verletParticle(pos, vel, prev, res[c], id, step, p);
+  if (isFluid(id, p) && densityOut(vel.w, p)) {
+    s.id[c] = id | kExcludedBit;
+    return true;
+  }
   s.posp[c] = pos;
   s.veld[c] = vel;
   s.prev[c] = prev;

@@ -1,5 +1,7 @@
 #include "diagnostics.hpp"
 
+#include "kernels/excluded.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -35,7 +37,8 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
   long long n = 0;
   const double m = p.mass;
   for (std::size_t c = 0; c < s.size(); ++c) {
-    if (s.id[c] >= p.nFluid) continue;  // boundary particles and fillers
+    if (isExcluded(s.id[c])) ++d.excluded;  // out of the sums: DualSPHysics leaves its excluded particles out too
+    if (s.id[c] >= p.nFluid) continue;  // boundary particles, fillers and excluded particles
     const Vec4& x = s.posp[c];
     const Vec4& v = s.veld[c];
     d.mass += m;

@@ -15,6 +15,7 @@ struct Diagnostics {
   double densityMin = 0, densityMax = 0, densityMean = 0, densityStd = 0;  // kg/m^3
   std::array<double, 3> maxPosition{};   // m, of the fluid particles
   long long escaped = 0;                 // fluid particles beyond a wall face or inside a solid (WCSPH)
+  long long excluded = 0;                // fluid particles excluded from the run (physics.density_out_min/_max)
   double total() const { return kinetic + potential; }
 };
 

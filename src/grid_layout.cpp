@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "kernels/cpu_kernels.hpp"
+#include "kernels/excluded.hpp"
 #include "kernels/sort_keys.hpp"
 
 namespace ngrid {
@@ -75,10 +76,11 @@ int relayGrid(HostState& s, GridDims d) { return placeByKeys(s, d, true, kZYX); 
 int placeByKeys(HostState& s, GridDims d, bool gridKeys, const int order[3]) {
   const std::uint32_t nReal = s.nReal;
   const std::size_t cells = d.cells();
-  // Kept: the real particles and the void cells (inactive cells at finite positions,
-  // src/void_cells.hpp), voids renumbered from nReal; then the fillers: +inf keys and the ids after.
+  // Kept: the real particles (excluded ones too, kernels/excluded.hpp) and the void cells (inactive
+  // cells at finite positions, src/void_cells.hpp), voids renumbered from nReal; then the fillers:
+  // +inf keys and the ids after.
   std::size_t voids = 0;
-  for (std::size_t c = 0; c < s.size(); ++c) voids += s.id[c] >= nReal && isVoidCell(s.posp[c]);
+  for (std::size_t c = 0; c < s.size(); ++c) voids += !holdsParticle(s.id[c], nReal) && isVoidCell(s.posp[c]);
   const std::size_t kept = std::size_t(nReal) + voids;
   if (cells < kept)
     throw std::invalid_argument("grid: " + dimsString(d) + " holds fewer cells than its " + std::to_string(kept) +
@@ -92,8 +94,8 @@ int placeByKeys(HostState& s, GridDims d, bool gridKeys, const int order[3]) {
   std::uint32_t nextVoid = nReal;
   const GridDims o = s.dims;
   for (std::size_t c = 0; c < s.size(); ++c) {
-    const bool isVoid = s.id[c] >= nReal && isVoidCell(s.posp[c]);
-    if (s.id[c] >= nReal && !isVoid) continue;
+    const bool held = holdsParticle(s.id[c], nReal), isVoid = !held && isVoidCell(s.posp[c]);
+    if (!held && !isVoid) continue;
     if (n >= kept) throw std::logic_error("grid: particle count does not match nReal");
     in.copyCell(n, s, c);
     if (isVoid) in.id[n] = nextVoid++;

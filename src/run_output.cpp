@@ -1,6 +1,7 @@
 #include "run_output.hpp"
 
 #include <chrono>
+#include <cstdio>
 
 #include "diagnostics.hpp"
 #include "mpi/collective.hpp"
@@ -45,7 +46,18 @@ void RunOutputs::output(bool snapshot) {
     ++recallCount_;
     lastRecall_ = recall;
   }
-  if (comm.root()) series_.push_back({sim_.step(), sim_.time(), computeDiagnostics(s, sim_.params(), &scene_), recall});
+  if (comm.root()) {
+    series_.push_back({sim_.step(), sim_.time(), computeDiagnostics(s, sim_.params(), &scene_), recall});
+    const long long excluded = series_.back().diag.excluded;
+    if (excluded > excluded_) {
+      const SphParams& p = sim_.params();
+      std::fprintf(stderr,
+                   "[ngrid] warning: %lld fluid particles excluded by t = %.4f s (%lld since the last output): their "
+                   "density left [%g, %g] kg/m^3 (physics.density_out_min / _max); they no longer take part\n",
+                   excluded, sim_.time(), excluded - excluded_, double(p.rhoOutMin), double(p.rhoOutMax));
+      excluded_ = excluded;
+    }
+  }
   if (snapshot && writer_) {
     const io::SnapshotInfo info{sim_.step(), sim_.time(), scene_.sourceText};
     // Each rank hands its own slab to the (collective) writer.

@@ -45,6 +45,7 @@ class RunOutputs {
   std::vector<SeriesPoint> series_;
   double outputMs_ = 0, recallMin_ = 1.0, recallSum_ = 0, lastRecall_ = -1;
   int recallCount_ = 0;
+  long long excluded_ = 0;  // fluid particles excluded at the last output (physics.density_out_min/_max)
 };
 
 }  // namespace ngrid

@@ -57,6 +57,7 @@ struct Scene {
   double kinematicViscosity = 1e-6;           // m^2/s, laminar viscosity
   DiffusionTerm diffusionTerm = kDiffusionFourtakas;     // fourtakas | fourtakas_full | none
   double densityDiffusion = 0.1;              // delta
+  double densityOutMin = 0, densityOutMax = 0;  // kg/m^3: fluid whose density leaves the range is excluded; 0: none
   double cfl = 0.2;
   int verletSteps = 40;                       // an Euler step every verletSteps steps
   std::vector<std::string> boundaryFaces{"x-", "x+", "y-", "y+", "z-"};  // the box's walls (z+: a lid)

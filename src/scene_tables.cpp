@@ -119,7 +119,8 @@ const char* const kMuellerKeys[] = {"physics.h", "physics.stiffness", "physics.v
                                     "physics.wall_damping", "physics.clamp_negative_pressure"};
 const char* const kWcsphKeys[] = {"physics.kernel", "physics.coefh", "physics.coefsound", "physics.viscosity_model",
                                   "physics.alpha", "physics.kinematic_viscosity", "physics.density_diffusion_term",
-                                  "physics.density_diffusion", "physics.cfl", "physics.verlet_steps", "boundary", "solid"};
+                                  "physics.density_diffusion", "physics.cfl", "physics.verlet_steps", "physics.density_out_min",
+                                  "physics.density_out_max", "boundary", "solid"};
 
 // A key of the other model is an error that says so (not an unknown key).
 template <std::size_t N>
@@ -155,6 +156,18 @@ void readWcsph(Reader& r, Scene& s) {
   s.densityDiffusion = r.number("physics.density_diffusion", s.densityDiffusion);
   if (!(s.densityDiffusion >= 0 && s.densityDiffusion <= 1))
     fail(origin, "physics.density_diffusion must be in [0, 1], got " + std::to_string(s.densityDiffusion));
+  s.densityOutMin = r.number("physics.density_out_min", s.densityOutMin);
+  s.densityOutMax = r.number("physics.density_out_max", s.densityOutMax);
+  if (r.present("physics.density_out_min") != r.present("physics.density_out_max"))
+    fail(origin, "physics.density_out_min and physics.density_out_max go together (DualSPHysics' RhopOutMin and "
+                 "RhopOutMax, e.g. 700 and 1300): give both or neither");
+  if (r.present("physics.density_out_min") &&
+      !(s.densityOutMin > 0 && s.densityOutMin < s.restDensity && s.densityOutMax > s.restDensity)) {
+    std::ostringstream os;
+    os << "physics.density_out_min and _max must hold the rest density inside, 0 < min < " << s.restDensity
+       << " < max, got [" << s.densityOutMin << ", " << s.densityOutMax << "]";
+    fail(origin, os.str());
+  }
   s.cfl = r.number("physics.cfl", s.cfl);
   if (!(s.cfl > 0 && s.cfl <= 1)) fail(origin, "physics.cfl must be in (0, 1], got " + std::to_string(s.cfl));
   s.verletSteps = int(r.integer("physics.verlet_steps", s.verletSteps, 1, 100000));  // 1: Euler every step

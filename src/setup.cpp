@@ -285,6 +285,8 @@ SphParams makeSphParams(const Scene& s, const DerivedPhysics& d, std::uint32_t n
     p.dp = float(s.spacing);
     p.diffusionTerm = s.densityDiffusion <= 0 ? kDiffusionNone : s.diffusionTerm;
     finishWcsphParams(p, d.kh, d.c0, s.alpha, s.kinematicViscosity, s.densityDiffusion);
+    p.rhoOutMin = float(s.densityOutMin);
+    p.rhoOutMax = float(s.densityOutMax);
     return p;
   }
   p.h = float(d.h);

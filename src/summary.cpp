@@ -33,7 +33,8 @@ nlohmann::json seriesJson(const std::vector<SeriesPoint>& series) {
                         {"density_mean", d.densityMean},
                         {"density_std", d.densityStd},
                         {"max_position", d.maxPosition},
-                        {"escaped_fluid_particles", d.escaped}};
+                        {"escaped_fluid_particles", d.escaped},
+                        {"excluded_particles", d.excluded}};
     if (p.recall >= 0) e["recall"] = p.recall;
     a.push_back(e);
   }
@@ -66,6 +67,8 @@ nlohmann::json physicsJson(Simulation& sim) {
           {"kinematic_viscosity", sc.kinematicViscosity},
           {"density_diffusion_term", nameOf(DiffusionTerm(p.diffusionTerm))},
           {"density_diffusion", sc.densityDiffusion},
+          {"density_out",
+           p.rhoOutMax > 0 ? nlohmann::json::array({double(p.rhoOutMin), double(p.rhoOutMax)}) : nlohmann::json(nullptr)},
           {"integrator", "verlet"},
           {"verlet_steps", sc.verletSteps},
           {"cfl", sc.cfl},

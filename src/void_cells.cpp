@@ -44,7 +44,7 @@ std::size_t fillVoids(HostState& s, const SiteLattice& l) {
     return true;
   };
   for (std::size_t c = 0; c < s.size(); ++c) {
-    if (s.id[c] >= s.nReal) continue;
+    if (!holdsParticle(s.id[c], s.nReal)) continue;  // the old voids and the fillers (excluded particles stay)
     out.pushCell(s, c);
     std::size_t i;
     if (site(s.posp[c], i)) taken[i] = 1;

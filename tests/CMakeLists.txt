@@ -13,6 +13,7 @@ add_executable(ngrid_unit_tests
   test_scene_files.cpp
   test_mdbc.cpp
   test_simulation.cpp
+  test_density_out.cpp
   mpi_test_main.cpp)
 ngrid_floor_includes(ngrid_unit_tests ${NGRID_ALL_FLOORS} tests)
 target_link_libraries(ngrid_unit_tests PRIVATE ngrid_engine GTest::gtest)

@@ -131,6 +131,28 @@ TEST_P(BothModels, AStirredFluidWhoseParticlesCrossSlabsStaysBitIdentical) {
   EXPECT_TRUE(test::sameState(distributed, ref.fetch()));
 }
 
+TEST(MpiInvariance, ExcludedParticlesOnPRanksEqualOneRankBitForBit) {
+  // physics.density_out_min / _max (kernels/excluded.hpp), so narrow that the collapsing column
+  // excludes particles from step 40 on: an excluded particle's marked id travels in the halo and
+  // across slab cuts, and the run on P ranks stays the run on one.
+  const Comm c = test::world();
+  const Scene sc = smallDam("wcsph:grid", {"physics.density_out_min=997", "physics.density_out_max=1003"});
+  const int steps = 120;
+  HostState distributed;
+  {
+    Simulation sim(sc, test::distributedOptions(c, kMinLayers));
+    for (int i = 0; i < steps; ++i) sim.advance();
+    distributed = sim.fetch();
+  }
+  if (!c.root()) return;
+  long long excluded = 0;
+  for (std::uint32_t id : distributed.id) excluded += (id & 0x80000000u) != 0;
+  EXPECT_GT(excluded, 0) << "the scene must exclude particles for this test to mean anything";
+  Simulation ref(sc, test::referenceOptions(kMinLayers));
+  for (int i = 0; i < steps; ++i) ref.advance();
+  EXPECT_TRUE(test::sameState(distributed, ref.fetch()));
+}
+
 TEST_P(BothModels, OverlapChangesNothing) {
   // Interior layers computed while the halo messages fly, or every layer after them: the same state.
   const Comm c = test::world();

@@ -197,6 +197,11 @@ TEST(SceneErrors, ImpossibleWcsphValuesAreRejected) {
   expectError(kWcsph, {"boundary.faces=[\"x-\", \"w+\"]"}, {"boundary.faces", "w+"});
   expectError(kWcsph, {"boundary.faces=[\"x-\", \"x-\"]"}, {"boundary.faces", "twice"});
   expectError(kWcsph, {"physics.dt=0.01"}, {"physics.dt", "h / c0"});
+  expectError(kWcsph, {"physics.density_out_min=700"}, {"physics.density_out_max", "both"});
+  expectError(kWcsph, {"physics.density_out_min=1100", "physics.density_out_max=1300"},
+              {"physics.density_out_min", "1100", "rest density"});
+  expectError(kBase, {"physics.density_out_min=700", "physics.density_out_max=1300"},
+              {"physics.density_out_min", "wcsph", "only"});
 }
 
 TEST(SceneErrors, AStencilShorterThanTheSupportIsRefused) {

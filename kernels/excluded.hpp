@@ -1,0 +1,27 @@
+// Particles excluded from the simulation (physics.density_out_min / _max): DualSPHysics' RhopOut
+// (its default [700, 1300] kg/m^3), which takes out of the run every fluid particle whose density
+// leaves the range, where a WCSPH state has broken down locally (a pair of particles run together, a
+// cavity under tension) and would otherwise blow up the whole run within a few steps.
+//
+// An excluded particle keeps its cell, its state as it was when it left, and its id with the top bit
+// set. Every id test of the physics (isFluid, isBoundary, isFiller: ids at or above nReal hold no
+// particle) then treats it as a filler: it interacts with nothing, moves no more and drops out of the
+// sums, probes and snapshots. The grid's re-layouts and the comparator's state keep it (holdsParticle),
+// so that the ids stay each once, the checkpoint carries it and a restart goes on bit for bit. Cells
+// stay below 2^31 (the grid's ids are cells).
+#pragma once
+#include <cstdint>
+
+#include "hd.hpp"
+
+namespace ngrid {
+
+constexpr std::uint32_t kExcludedBit = 0x80000000u;
+
+NGRID_HD bool isExcluded(std::uint32_t id) { return (id & kExcludedBit) != 0; }
+// The particle's own id, excluded or not.
+NGRID_HD std::uint32_t particleId(std::uint32_t id) { return id & ~kExcludedBit; }
+// Whether the cell holds a particle of the scene (in the run or excluded from it): not a filler or a void.
+NGRID_HD bool holdsParticle(std::uint32_t id, std::uint32_t nReal) { return particleId(id) < nReal; }
+
+}  // namespace ngrid
