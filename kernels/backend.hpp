@@ -18,6 +18,7 @@
 #include "kernels/stencil.hpp"
 #include "kernels/uniform_gather.hpp"
 #include "kernels/probe_math.hpp"
+#include "kernels/symplectic_math.hpp"
 #include "kernels/wcsph_math.hpp"
 
 namespace ngrid {
@@ -93,10 +94,20 @@ class NgridBackend {
   virtual void interact(int, int) { unsupported("the WCSPH interaction"); }
   virtual StepMaxima takeMaxima() { unsupported("the WCSPH interaction"); }
   virtual void integrate(int, int, const VerletStep&) { unsupported("the WCSPH integration"); }
+  // WCSPH's symplectic integrator (physics.integrator = "symplectic", kernels/symplectic_math.hpp):
+  // one stage, predictor or corrector, of the cells of [k0, k1), after an interact() of the state as
+  // it is; the predictor keeps what the corrector needs in the Verlet memory's place.
+  virtual void integrateSymplectic(int, int, const SymplecticStage&) {
+    unsupported("the symplectic integrator (physics.integrator = \"symplectic\")");
+  }
   // mDBC walls (boundary.model = "mdbc", kernels/mdbc_math.hpp): each boundary particle's ghost node,
   // as its offset from the particle, by id - nFluid. With them set, prepareSearch() (the exact grid)
   // also sets every boundary particle's density and pressure from its ghost node, before interact().
   virtual void setBoundaryGhosts(const std::vector<Vec4>&) { unsupported("mDBC walls (boundary.model = \"mdbc\")"); }
+  // mDBC: whether the interactions from now on set the boundary densities from the ghost nodes first
+  // (true, the default) or take them as the integration left them (the symplectic corrector's, as
+  // DualSPHysics' MdbcBoundCorrection for slip mode Vel0). A backend without mDBC has nothing to do.
+  virtual void setMdbcCorrection(bool) {}
   // The sums of every probe (two each, kernels/probe_math.hpp) over the particles of layers [k0, k1).
   virtual std::vector<double> probeSums(const std::vector<ProbePoint>&, int, int) { unsupported("probes"); }
   virtual long long firstBadCell() = 0;        // since load; -1 if the state stayed finite
@@ -140,8 +151,13 @@ class UniformBackend {
   virtual void interact() { unsupported("the WCSPH interaction"); }  // WCSPH, as NgridBackend's
   virtual StepMaxima takeMaxima() { unsupported("the WCSPH interaction"); }
   virtual void integrate(const VerletStep&) { unsupported("the WCSPH integration"); }
-  // mDBC walls, as NgridBackend's: with them set, interact() first sets the boundary densities.
+  virtual void integrateSymplectic(const SymplecticStage&) {  // as NgridBackend's
+    unsupported("the symplectic integrator (physics.integrator = \"symplectic\")");
+  }
+  // mDBC walls, as NgridBackend's: with them set, interact() first sets the boundary densities
+  // (unless setMdbcCorrection(false)).
   virtual void setBoundaryGhosts(const std::vector<Vec4>&) { unsupported("mDBC walls (boundary.model = \"mdbc\")"); }
+  virtual void setMdbcCorrection(bool) {}
   virtual std::vector<double> probeSums(const std::vector<ProbePoint>&) { unsupported("probes"); }
   virtual long long firstBadCell() = 0;
   virtual void stageBegin(Stage s) = 0;

@@ -36,7 +36,7 @@ class CpuNgrid final : public NgridBackend {
   void prepareSearch() override {
     if (!exact()) return;
     cpu::buildExactSearch(a_.cview(), a_.dims, p_, exact_);
-    if (ghosts_.empty()) return;
+    if (ghosts_.empty() || !mdbcCorrection_) return;
     // mDBC: every boundary particle held (halo layers included).
     const cpu::ExactSearch& x = exact_;
     mdbcDensities(a_.view(), a_.size(), ghosts_, p_, [&](const Vec4& g, auto&& visit) {
@@ -47,6 +47,7 @@ class CpuNgrid final : public NgridBackend {
     if (!exact()) unsupportedFeature(device() + " with the paper's stencil", "mDBC walls (boundary.model = \"mdbc\")");
     ghosts_ = ghosts;
   }
+  void setMdbcCorrection(bool on) override { mdbcCorrection_ = on; }
   void load(const HostState& s) override {
     a_ = s;
     // B: Mueller's second buffer, or WCSPH's interaction results (in posp); never the Verlet memory.
@@ -82,6 +83,12 @@ class CpuNgrid final : public NgridBackend {
     if (!a_.withPrev) throw std::logic_error("CPU backend: integrate() needs the Verlet memory (a WCSPH state)");
     const std::size_t layer = std::size_t(a_.dims.nx) * a_.dims.ny;
     const long long bad = cpu::integrate(a_.view(), b_.posp.data(), layer * k0, layer * k1, step, p_);
+    if (bad >= 0 && bad_ < 0) bad_ = bad;
+  }
+  void integrateSymplectic(int k0, int k1, const SymplecticStage& stage) override {
+    if (!a_.withPrev) throw std::logic_error("CPU backend: integrateSymplectic() needs the particles' memory (a WCSPH state)");
+    const std::size_t layer = std::size_t(a_.dims.nx) * a_.dims.ny;
+    const long long bad = cpu::integrateSymplectic(a_.view(), b_.posp.data(), layer * k0, layer * k1, stage, p_);
     if (bad >= 0 && bad_ < 0) bad_ = bad;
   }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes, int k0, int k1) override {
@@ -171,6 +178,7 @@ class CpuNgrid final : public NgridBackend {
   std::vector<CellOffset> stencil_;
   cpu::ExactSearch exact_;
   std::vector<Vec4> ghosts_;  // mDBC: ghost node offsets by boundary id (empty: DBC)
+  bool mdbcCorrection_ = true;  // mDBC: the boundary densities from the ghost nodes before an interaction
   HostState a_, b_;
   long long bad_ = -1;
   StepMaxima maxima_;
@@ -209,7 +217,7 @@ class CpuUniform final : public UniformBackend {
   // place; then B becomes the current state.
   void interact() override {
     // mDBC: the boundary densities, before the interaction.
-    if (!ghosts_.empty())
+    if (!ghosts_.empty() && mdbcCorrection_)
       mdbcDensities(b_.view(), b_.size(), ghosts_, p_, [&](const Vec4& g, auto&& visit) {
         forEachUniformNeighbour(u_, start_.data(), end_.data(), g, [&](std::uint32_t n) { visit(std::size_t(n)); });
       });
@@ -226,10 +234,17 @@ class CpuUniform final : public UniformBackend {
     if (bad >= 0 && bad_ < 0) bad_ = bad;
     std::swap(a_, b_);
   }
+  void integrateSymplectic(const SymplecticStage& stage) override {
+    if (!b_.withPrev) throw std::logic_error("CPU comparator: integrateSymplectic() needs the particles' memory (a WCSPH state)");
+    const long long bad = cpu::integrateSymplectic(b_.view(), res_.data(), 0, b_.size(), stage, p_);
+    if (bad >= 0 && bad_ < 0) bad_ = bad;
+    std::swap(a_, b_);
+  }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override {
     return cpu::probeSums(a_.cview(), 0, a_.size(), probes, p_);
   }
   void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override { ghosts_ = ghosts; }
+  void setMdbcCorrection(bool on) override { mdbcCorrection_ = on; }
   long long firstBadCell() override { return bad_; }
   void stageBegin(Stage s) override { timer_.begin(s); }
   void stageEnd(Stage s) override { timer_.end(s); }
@@ -245,6 +260,7 @@ class CpuUniform final : public UniformBackend {
   StepMaxima maxima_;
   std::vector<Vec4> res_;
   std::vector<Vec4> ghosts_;  // mDBC: ghost node offsets by boundary id (empty: DBC)
+  bool mdbcCorrection_ = true;
   HostState a_, b_;
   std::vector<std::uint32_t> start_, end_, scratch_;
   long long bad_ = -1;

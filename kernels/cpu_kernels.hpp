@@ -10,6 +10,7 @@
 #include "stencil.hpp"
 #include "uniform_gather.hpp"
 #include "probe_math.hpp"
+#include "symplectic_math.hpp"
 #include "wcsph_math.hpp"
 
 namespace ngrid::cpu {
@@ -36,6 +37,10 @@ StepMaxima interact(ConstStateView src, Vec4* res, GridDims g, const CellOffset*
 // the first cell whose new state is not finite, or -1. Both searches use it.
 long long integrate(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, const VerletStep& step,
                     const SphParams& p);
+// WCSPH, physics.integrator = "symplectic": one stage (predictor or corrector) of cells [c0, c1) of s
+// (its memory in prev), in place (kernels/symplectic_math.hpp); returns as integrate does.
+long long integrateSymplectic(StateView s, const Vec4* res, std::size_t c0, std::size_t c1,
+                              const SymplecticStage& stage, const SphParams& p);
 
 // Probes: the two sums of every probe over cells [c0, c1) of s (kernels/probe_math.hpp).
 std::vector<double> probeSums(ConstStateView s, std::size_t c0, std::size_t c1, const std::vector<ProbePoint>& probes,

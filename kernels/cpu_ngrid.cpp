@@ -5,6 +5,7 @@
 
 #include "cpu_kernels.hpp"
 #include "ngrid_gather.hpp"
+#include "symplectic_math.hpp"
 #include "wcsph_cell.hpp"
 #include "sort_keys.hpp"
 
@@ -121,6 +122,15 @@ long long integrate(StateView s, const Vec4* res, std::size_t c0, std::size_t c1
 #pragma omp parallel for schedule(static) reduction(max : bad)
   for (long long c = (long long)c0; c < (long long)c1; ++c)
     if (!integrateCell(s, res, std::size_t(c), step, p)) bad = std::max(bad, c);
+  return bad;
+}
+
+long long integrateSymplectic(StateView s, const Vec4* res, std::size_t c0, std::size_t c1,
+                              const SymplecticStage& stage, const SphParams& p) {
+  long long bad = -1;
+#pragma omp parallel for schedule(static) reduction(max : bad)
+  for (long long c = (long long)c0; c < (long long)c1; ++c)
+    if (!symplecticCell(s, res, std::size_t(c), stage, p)) bad = std::max(bad, c);
   return bad;
 }
 
