@@ -98,8 +98,9 @@ std::vector<WorkPiece> NgridSolver::takeWork() {
 StageTimes NgridSolver::takeTimes() {
   StageTimes t = b_->takeTimes();
   for (int s = 0; s < kStages; ++s) t.ms[s] += pendingTimes_.ms[s];
-  t.steps += pendingTimes_.steps;
+  t.steps += pendingTimes_.steps - predictors_;
   pendingTimes_ = {};
+  predictors_ = 0;
   return t;
 }
 
@@ -292,6 +293,14 @@ void NgridSolver::integrate(const VerletStep& s) {
   timed(halo_->ownBegin(), halo_->ownEnd(), [&](int k0, int k1) { b_->integrate(k0, k1, s); });
   b_->stageEnd(kForces);
   ++steps_;
+}
+
+void NgridSolver::integrateSymplectic(const SymplecticStage& s) {
+  b_->stageBegin(kForces);
+  timed(halo_->ownBegin(), halo_->ownEnd(), [&](int k0, int k1) { b_->integrateSymplectic(k0, k1, s); });
+  b_->stageEnd(kForces);
+  if (s.part == kSymplecticCorrector) ++steps_;
+  else ++predictors_;
 }
 
 std::vector<double> NgridSolver::probeSums(const std::vector<ProbePoint>& probes) {

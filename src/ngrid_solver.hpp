@@ -59,6 +59,8 @@ class NgridSolver final : public Solver {
   // velocities, densities and ids: the neighbours' type); then the integration of the owned layers.
   StepMaxima interact() override;
   void integrate(const VerletStep& s) override;
+  void integrateSymplectic(const SymplecticStage& s) override;  // of the owned layers
+  void setMdbcCorrection(bool on) override { b_->setMdbcCorrection(on); }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override;  // over the owned layers
   void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override { b_->setBoundaryGhosts(ghosts); }
   long long firstBadCell() override;            // index into the owned layers, or -1
@@ -119,6 +121,7 @@ class NgridSolver final : public Solver {
   std::uint32_t nReal_ = 0, nBound_ = 0;
   bool withPrev_ = false;  // WCSPH: the Verlet memory travels with the cells
   long long steps_ = 0;
+  long long predictors_ = 0;  // symplectic predictors since takeTimes: stage times count a step at each integration
   HaloCounters haloA_, haloB_;
   HostState scratch_;
   bool piecesTimed_ = false;       // a synchronous backend: every piece timed on its own

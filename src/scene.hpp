@@ -58,7 +58,8 @@ struct Scene {
   DiffusionTerm diffusionTerm = kDiffusionFourtakas;     // fourtakas | fourtakas_full | none
   double densityDiffusion = 0.1;              // delta
   double cfl = 0.2;
-  int verletSteps = 40;                       // an Euler step every verletSteps steps
+  Integrator integrator = Integrator::Verlet;  // verlet | symplectic (src/step_policy.hpp)
+  int verletSteps = 40;                       // verlet: an Euler step every verletSteps steps
   std::vector<std::string> boundaryFaces{"x-", "x+", "y-", "y+", "z-"};  // the box's walls (z+: a lid)
   int boundaryLayers = 0;                     // 0: ceil(2h / dp - 1/2), the support behind a wall's face
   BoundaryModel boundaryModel = kBoundaryDbc;  // dbc | mdbc (kernels/sph_params.hpp)

@@ -35,6 +35,12 @@ constexpr Choice<MdbcExtrapolation> kMdbcExtrapolations[] = {
     {kMdbcShepard, "shepard", "the node's Shepard density as it is"},
 };
 
+constexpr Choice<Integrator> kIntegrators[] = {
+    {Integrator::Verlet, "verlet", "Verlet with an Euler step every physics.verlet_steps (DualSPHysics' Verlet)"},
+    {Integrator::Symplectic, "symplectic",
+     "symplectic position Verlet, predictor and corrector: two interactions a step (DualSPHysics' Symplectic); CPU"},
+};
+
 constexpr Choice<ProbeKind> kProbeKinds[] = {
     {kProbeHeight, "height", "the water depth under (x, y)"},
     {kProbePressure, "pressure", "the fluid's pressure at the point"},
@@ -65,6 +71,7 @@ constexpr ChoiceTable<DiffusionTerm> kDiffusionTable{kDiffusionTerms};
 constexpr ChoiceTable<ProbeKind> kProbeTable{kProbeKinds};
 constexpr ChoiceTable<BoundaryModel> kBoundaryTable{kBoundaryModels};
 constexpr ChoiceTable<MdbcExtrapolation> kMdbcTable{kMdbcExtrapolations};
+constexpr ChoiceTable<Integrator> kIntegratorTable{kIntegrators};
 constexpr ChoiceTable<OutputFormat> kFormatTable{kFormats};
 constexpr ChoiceTable<GpuGather> kGatherTable{kGathers};
 constexpr ChoiceTable<ExactKernel> kExactKernelTable{kExactKernels};
@@ -78,6 +85,7 @@ const ChoiceTable<DiffusionTerm>& choicesOf(DiffusionTerm) { return kDiffusionTa
 const ChoiceTable<ProbeKind>& choicesOf(ProbeKind) { return kProbeTable; }
 const ChoiceTable<BoundaryModel>& choicesOf(BoundaryModel) { return kBoundaryTable; }
 const ChoiceTable<MdbcExtrapolation>& choicesOf(MdbcExtrapolation) { return kMdbcTable; }
+const ChoiceTable<Integrator>& choicesOf(Integrator) { return kIntegratorTable; }
 const ChoiceTable<OutputFormat>& choicesOf(OutputFormat) { return kFormatTable; }
 const ChoiceTable<GpuGather>& choicesOf(GpuGather) { return kGatherTable; }
 const ChoiceTable<ExactKernel>& choicesOf(ExactKernel) { return kExactKernelTable; }

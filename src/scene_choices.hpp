@@ -13,6 +13,10 @@
 
 namespace ngrid {
 
+// physics.integrator: WCSPH's time integration, a step policy each (src/step_policy.hpp): Verlet
+// with an Euler step every physics.verlet_steps, or the symplectic position Verlet scheme
+// (kernels/symplectic_math.hpp), both as DualSPHysics has them.
+enum class Integrator { Verlet, Symplectic };
 // gpu.gather: the shape of the CUDA backend's gathers (its GpuTuning::gather takes the name).
 enum class GpuGather { Tiled, Tiled1, Tiled4, Direct };
 // gpu.exact_kernel: the exact grid's CUDA interaction for gpu.gather = "tiled" (its GpuTuning::exactKernel
@@ -25,6 +29,7 @@ const ChoiceTable<ViscosityModel>& choicesOf(ViscosityModel);  // physics.viscos
 const ChoiceTable<DiffusionTerm>& choicesOf(DiffusionTerm);    // physics.density_diffusion_term
 const ChoiceTable<BoundaryModel>& choicesOf(BoundaryModel);    // boundary.model
 const ChoiceTable<MdbcExtrapolation>& choicesOf(MdbcExtrapolation);  // boundary.mdbc_extrapolation
+const ChoiceTable<Integrator>& choicesOf(Integrator);          // physics.integrator
 const ChoiceTable<ProbeKind>& choicesOf(ProbeKind);            // [[probe]] kind
 const ChoiceTable<OutputFormat>& choicesOf(OutputFormat);      // output.format
 const ChoiceTable<GpuGather>& choicesOf(GpuGather);            // gpu.gather

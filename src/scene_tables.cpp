@@ -119,7 +119,8 @@ const char* const kMuellerKeys[] = {"physics.h", "physics.stiffness", "physics.v
                                     "physics.wall_damping", "physics.clamp_negative_pressure"};
 const char* const kWcsphKeys[] = {"physics.kernel", "physics.coefh", "physics.coefsound", "physics.viscosity_model",
                                   "physics.alpha", "physics.kinematic_viscosity", "physics.density_diffusion_term",
-                                  "physics.density_diffusion", "physics.cfl", "physics.verlet_steps", "boundary", "solid"};
+                                  "physics.density_diffusion", "physics.cfl", "physics.integrator", "physics.verlet_steps",
+                                  "boundary", "solid"};
 
 // A key of the other model is an error that says so (not an unknown key).
 template <std::size_t N>
@@ -157,7 +158,11 @@ void readWcsph(Reader& r, Scene& s) {
     fail(origin, "physics.density_diffusion must be in [0, 1], got " + std::to_string(s.densityDiffusion));
   s.cfl = r.number("physics.cfl", s.cfl);
   if (!(s.cfl > 0 && s.cfl <= 1)) fail(origin, "physics.cfl must be in (0, 1], got " + std::to_string(s.cfl));
+  s.integrator = r.choice("physics.integrator", s.integrator);
   s.verletSteps = int(r.integer("physics.verlet_steps", s.verletSteps, 1, 100000));  // 1: Euler every step
+  if (r.present("physics.verlet_steps") && s.integrator != Integrator::Verlet)
+    fail(origin, "physics.verlet_steps applies to physics.integrator = \"verlet\" only (this scene has \"" +
+                     std::string(nameOf(s.integrator)) + "\")");
   if (s.diffusionTerm != kDiffusionNone && s.densityDiffusion > 0 && (s.gravity[0] != 0 || s.gravity[1] != 0))
     fail(origin, "physics.density_diffusion_term = \"" + std::string(nameOf(s.diffusionTerm)) +
                      "\" corrects for a hydrostatic column along z: physics.gravity must be [0, 0, g] (set "

@@ -28,6 +28,28 @@ int visibleGpus() {
 
 }  // namespace
 
+void refuseUnsupported(const Scene& scene, BackendKind kind, int ranks, NeighbourSearch search) {
+  if (scene.model != kModelWcsph) return;
+  if (scene.boundaryModel == kBoundaryMdbc) {
+    const std::string what = "boundary.model = \"mdbc\" ";
+    if (kind == BackendKind::Cuda)
+      throw std::runtime_error(what + "runs on the CPU backend only for now (the CUDA backend has DBC walls): "
+                                      "run with --backend cpu, or boundary.model = \"dbc\"");
+    if (ranks > 1)
+      throw std::runtime_error(what + "runs on one rank only for now (a ghost node's fluid can lie beyond the "
+                                      "halo), not on " + std::to_string(ranks) + " ranks");
+    if (!traitsOf(search).exact)
+      throw std::runtime_error(what + "needs an exact neighbour search around its ghost nodes: --neighbors grid "
+                                      "(the default) or uniform, not " + std::string(nameOf(search)));
+  }
+  if (scene.integrator == Integrator::Symplectic && kind == BackendKind::Cuda)
+    throw std::runtime_error("physics.integrator = \"symplectic\" runs on the CPU backend only for now (the CUDA "
+                             "backend integrates with Verlet): run with --backend cpu, or physics.integrator = "
+                             "\"verlet\"");
+}
+
+std::string Simulation::integrator() const { return phys_.wcsph ? nameOf(scene_.integrator) : nameOf(scene_.model); }
+
 Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     : scene_(scene), phys_(derivePhysics(scene)), step_(stepPolicyFor(scene_, phys_)), comm_(opt.comm) {
   BackendKind kind = BackendKind::Cpu;
@@ -41,18 +63,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
       throw std::runtime_error("--neighbors uniform: the exact comparator runs on one rank only, not on " +
                                std::to_string(comm_.size) + " ranks; run it as a single process");
     kind = resolveBackend(opt.backend);
-    if (phys_.wcsph && scene.boundaryModel == kBoundaryMdbc) {
-      const std::string what = "boundary.model = \"mdbc\" ";
-      if (kind == BackendKind::Cuda)
-        throw std::runtime_error(what + "runs on the CPU backend only for now (the CUDA backend has DBC walls): "
-                                        "run with --backend cpu, or boundary.model = \"dbc\"");
-      if (comm_.size > 1)
-        throw std::runtime_error(what + "runs on one rank only for now (a ghost node's fluid can lie beyond the "
-                                        "halo), not on " + std::to_string(comm_.size) + " ranks");
-      if (!traitsOf(search_).exact)
-        throw std::runtime_error(what + "needs an exact neighbour search around its ghost nodes: --neighbors grid "
-                                        "(the default) or uniform, not " + std::string(nameOf(search_)));
-    }
+    refuseUnsupported(scene, kind, comm_.size, search_);
   });
   stencil_ = buildStencil(scene_.stencil);
   const bool voidsWanted = scene_.voidCellsSet ? scene_.voidCells : traitsOf(search_).voidCells;

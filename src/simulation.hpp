@@ -68,6 +68,11 @@ struct SimulationOptions {
 
 class NgridSolver;
 
+// What a backend of `kind` on `ranks` ranks with `search` cannot run of the scene (mDBC walls, the
+// symplectic integrator): throws, naming the key and what to run instead. Simulation's constructor
+// asks it first; it needs no device, so a CPU build can test the CUDA backend's refusals.
+void refuseUnsupported(const Scene& scene, BackendKind kind, int ranks, NeighbourSearch search);
+
 class Simulation {
  public:
   Simulation(const Scene& scene, const SimulationOptions& opt);
@@ -98,6 +103,9 @@ class Simulation {
   const RunPoint& point() const { return point_; }
   const TimeStepStats& timeSteps() const { return step_->timeSteps(); }
   bool wcsph() const { return phys_.wcsph; }
+  // The time integration, as summary.json and the checkpoints name it: the scene's physics.integrator
+  // for WCSPH, "mueller" (its semi-implicit Euler) for Mueller.
+  std::string integrator() const;
   std::uint32_t particles() const { return params_.nReal; }
   int placementRounds() const { return placementRounds_; }
   double placementRecall() const { return placementRecall_; }

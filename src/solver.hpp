@@ -22,6 +22,12 @@ class Solver {
   // neighbour pass), returning this rank's maxima; then the integration with the step chosen.
   virtual StepMaxima interact() = 0;
   virtual void integrate(const VerletStep& s) = 0;
+  // WCSPH's symplectic integrator: the same interaction twice a step, each followed by one stage
+  // (kernels/symplectic_math.hpp); a step is counted at its corrector.
+  virtual void integrateSymplectic(const SymplecticStage& s) = 0;
+  // mDBC walls: whether the interactions from now on set the boundary densities from their ghost
+  // nodes first (true, the default; not before the symplectic corrector's interaction).
+  virtual void setMdbcCorrection(bool on) = 0;
   // This rank's sums of every probe (two each, kernels/probe_math.hpp) over its particles.
   virtual std::vector<double> probeSums(const std::vector<ProbePoint>& probes) = 0;
   // mDBC walls: each boundary particle's ghost node offset, by id - nFluid (src/boundary_ghosts.hpp).

@@ -22,16 +22,19 @@ struct NonFiniteState : CollectiveError {
 class StepPolicy {
  public:
   virtual ~StepPolicy() = default;
-  // One step of the solver from `at` (whose Verlet counter it moves); returns its dt. Collective on
-  // several ranks (the same dt on every rank). Neither the time nor the step number is moved here.
+  // One step of the solver from `at` (whose Verlet counter or symplectic step it moves); returns its
+  // dt. Collective on several ranks (the same dt on every rank). Neither the time nor the step number
+  // is moved here.
   virtual double advance(Solver& solver, const Comm& comm, RunPoint& at) = 0;
   // The time steps taken so far (zeros for a fixed step).
   virtual const TimeStepStats& timeSteps() const = 0;
 };
 
-// The policy of the scene's model: Mueller's fixed step (Solver::step), or WCSPH's interaction, its
-// variable step (DualSPHysics' DtVariable, src/time_step.hpp) and the Verlet integration with an
-// Euler step every verlet_steps (DualSPHysics' ComputeVerlet).
+// The policy of the scene's model: Mueller's fixed step (Solver::step), or WCSPH's variable step
+// (DualSPHysics' DtVariable, src/time_step.hpp) with the scene's physics.integrator: the interaction
+// and the Verlet integration with an Euler step every verlet_steps (DualSPHysics' ComputeVerlet), or
+// the symplectic scheme's predictor and corrector, an interaction each (DualSPHysics'
+// ComputeStep_Sym; kernels/symplectic_math.hpp), whose step carries over in RunPoint::symplecticDt.
 std::unique_ptr<StepPolicy> stepPolicyFor(const Scene& scene, const DerivedPhysics& phys);
 
 }  // namespace ngrid

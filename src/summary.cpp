@@ -66,8 +66,8 @@ nlohmann::json physicsJson(Simulation& sim) {
           {"kinematic_viscosity", sc.kinematicViscosity},
           {"density_diffusion_term", nameOf(DiffusionTerm(p.diffusionTerm))},
           {"density_diffusion", sc.densityDiffusion},
-          {"integrator", "verlet"},
-          {"verlet_steps", sc.verletSteps},
+          {"integrator", nameOf(sc.integrator)},
+          {"verlet_steps", sc.integrator == Integrator::Verlet ? nlohmann::json(sc.verletSteps) : nlohmann::json(nullptr)},
           {"cfl", sc.cfl},
           {"dt", sc.dt > 0 ? nlohmann::json(sc.dt) : nlohmann::json("variable")},
           {"dt_min", ph.dtMin},
@@ -116,7 +116,7 @@ nlohmann::json simulationJson(Simulation& sim) {
       {"boundary_particles", sim.particles() - sim.params().nFluid},
       {"bytes_per_particle", sim.bytesPerParticle()},
       {"physics", physicsJson(sim)},
-      {"neighbour_passes_per_step", ph.wcsph ? 1 : 2},
+      {"neighbour_passes_per_step", ph.wcsph && sc.integrator == Integrator::Verlet ? 1 : 2},
       {"relayouts", relayouts}};
   if (sim.isNgrid()) {
     j["grid"] = {{"dims", {g.nx, g.ny, g.nz}},
@@ -191,8 +191,9 @@ nlohmann::json stageTimesJson(const StageTimes& t, double outputMs, bool wcsph) 
                             "comparator's sort by cell is in maintenance)"},
             {"interaction", t.ms[kDensity] / n},
             {"integration", t.ms[kForces] / n},
-            {"interaction_note", "one neighbour pass: density rate, pressure and viscous forces (and the halo exchange "
-                                 "before it on several ranks)"},
+            {"interaction_note", "the step's neighbour passes (one with the Verlet integrator, two with the "
+                                 "symplectic): density rate, pressure and viscous forces (and the halo exchange "
+                                 "before each on several ranks)"},
             {"output", outputMs / n},
             {"total", total}};
   return {{"maintenance", t.ms[kMaintain] / n},

@@ -27,4 +27,14 @@ VerletStep verletCoefficients(double dt, bool euler) {
   return vs;
 }
 
+double symplecticFirstStep(const TimeStepRule& r) { return r.kh / r.c0; }
+
+SymplecticStage symplecticStage(double dt, int part) {
+  SymplecticStage s;
+  s.dt = float(dt);
+  s.dtHalf = float(0.5 * dt);
+  s.part = part;
+  return s;
+}
+
 }  // namespace ngrid

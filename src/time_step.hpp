@@ -1,6 +1,7 @@
 // WCSPH's time step (physics.model = "wcsph"): the variable step of DualSPHysics' DtVariable from
-// the interaction's maxima, its floor, and the Verlet scheme's coefficients for the step.
+// the interaction's maxima, its floor, and the integrators' coefficients for the step.
 #pragma once
+#include "kernels/symplectic_math.hpp"
 #include "kernels/wcsph_math.hpp"
 
 namespace ngrid {
@@ -9,7 +10,7 @@ namespace ngrid {
 struct TimeStepStats {
   double last = 0, min = 0, max = 0;  // s
   long long atFloor = 0;              // steps raised to the floor dt_min (DualSPHysics' DtModif)
-  long long eulerSteps = 0;
+  long long eulerSteps = 0;          // verlet
   void record(double dt);
 };
 
@@ -29,5 +30,13 @@ double variableTimeStep(const StepMaxima& m, const TimeStepRule& r);
 // The Verlet step's coefficients for dt: an Euler step (v^{n+1} = v^n + dt a) or a Verlet step
 // (from v^{n-1}, 2 dt).
 VerletStep verletCoefficients(double dt, bool euler);
+
+// The symplectic scheme's first step, before any interaction has chosen one: DualSPHysics' DtIni,
+// kh / c0 (the fixed step instead where physics.dt sets one).
+double symplecticFirstStep(const TimeStepRule& r);
+
+// The coefficients of one stage (kSymplecticPredictor or kSymplecticCorrector) of a symplectic step
+// of dt.
+SymplecticStage symplecticStage(double dt, int part);
 
 }  // namespace ngrid

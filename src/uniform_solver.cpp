@@ -41,15 +41,28 @@ class UniformSolver final : public Solver {
     b_->integrate(s);
     b_->stageEnd(kForces);
   }
+  void integrateSymplectic(const SymplecticStage& s) override {
+    b_->stageBegin(kForces);
+    b_->integrateSymplectic(s);
+    b_->stageEnd(kForces);
+    if (s.part == kSymplecticPredictor) ++predictors_;
+  }
+  void setMdbcCorrection(bool on) override { b_->setMdbcCorrection(on); }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override { return b_->probeSums(probes); }
   void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override { b_->setBoundaryGhosts(ghosts); }
   long long firstBadCell() override { return b_->firstBadCell(); }
-  StageTimes takeTimes() override { return b_->takeTimes(); }
+  StageTimes takeTimes() override {
+    StageTimes t = b_->takeTimes();
+    t.steps -= predictors_;  // the backend counts a step at each integration
+    predictors_ = 0;
+    return t;
+  }
   std::size_t deviceBytes() const override { return b_->deviceBytes(); }
   std::vector<Vec4> samplePositions(std::size_t) override { return {}; }
 
  private:
   std::unique_ptr<UniformBackend> b_;
+  long long predictors_ = 0;  // symplectic predictors since takeTimes
 };
 
 }  // namespace
