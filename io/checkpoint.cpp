@@ -183,6 +183,7 @@ void openChecked(const std::string& path, const Comm& comm, const CheckpointExpe
     static_cast<RunPoint&>(m) = a.point;
     m.version = a.version;
     m.scene = a.scene;
+    m.integrator = a.integrator;
     m.cells = a.cells;
     m.state.dims = {int(a.dims[0]), int(a.dims[1]), int(a.dims[2])};
     m.state.nReal = std::uint32_t(a.particles);
@@ -198,6 +199,10 @@ void openChecked(const std::string& path, const Comm& comm, const CheckpointExpe
     if (expect.verletMemory >= 0 && a.verletMemory != expect.verletMemory)
       throw std::runtime_error(ctx + (a.verletMemory ? ": holds a WCSPH state (Verlet memory), the scene runs mueller"
                                                      : ": holds a Mueller state (no Verlet memory), the scene runs wcsph"));
+    if (!expect.integrator.empty() && a.integrator != expect.integrator)
+      throw std::runtime_error(ctx + ": holds a state of the " + a.integrator + " integrator, the scene runs " +
+                               expect.integrator + " (physics.integrator): a restart continues the integrator "
+                               "that wrote the checkpoint");
     struct {
       const char* name;
       h5::Hid* id;
@@ -228,6 +233,7 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
   // Rank 0's scalars, checked against every rank's.
   const RunPoint at = fromRoot(comm, static_cast<const RunPoint&>(data));
   const std::string scene = fromRoot(comm, data.scene);
+  const std::string integrator = fromRoot(comm, data.integrator);
   long dimsNReal[6] = {s.dims.nx, s.dims.ny, s.dims.nz, long(s.nReal), long(s.nBound), s.withPrev ? 1L : 0L};
   long root[6];
   std::copy(dimsNReal, dimsNReal + 6, root);
@@ -274,6 +280,7 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
   a.boundary = std::uint64_t(root[4]);
   a.checksum = checksum;
   a.verletMemory = root[5];
+  a.integrator = integrator;
   a.point = at;
   const int sets = root[5] ? 4 : 3;
   const std::uint64_t bytes = cells * (root[5] ? 52 : 36);

@@ -26,6 +26,7 @@ struct CheckpointData : RunPoint {
   HostState state;
   std::uint64_t cellOffset = 0;  // global cell index of state's first cell (0 on one rank)
   std::string scene;             // scene TOML text
+  std::string integrator;        // the time integration whose state this is ("verlet", "symplectic", ...)
   std::string version;           // read: the ngrid version that wrote the file (write: ignored)
   std::uint64_t cells = 0;       // read: cells in the whole file (write: ignored, the sum of blocks)
 };
@@ -35,6 +36,7 @@ struct CheckpointExpect {
   std::uint32_t particles = 0;   // > 0: the file must hold exactly this many real particles
   std::int64_t boundary = -1;    // >= 0: ... and this many boundary particles of them
   int verletMemory = -1;         // 0 or 1: the file must (not) hold the Verlet memory (a Mueller or WCSPH state)
+  std::string integrator;        // not empty: the file must hold a state of this integrator (physics.integrator)
   bool anyVersion = false;       // false: the file must come from this ngrid version (bit-for-bit restart)
 };
 
@@ -76,6 +78,8 @@ inline std::string previousCheckpointPath(const std::string& path) {
 // 2: the WCSPH state (boundary particle count, the Verlet memory "prev", the Verlet step).
 // 3: attributes_checksum, a hash over every other attribute (checked on reading, with the values'
 //    plausibility: step >= 0, time finite and >= 0, grid dims positive and matching the cells).
-constexpr int kCheckpointFormat = 3;
+// 4: integrator (the time integration's name: a state of one is refused by a run of another) and
+//    symplectic_dt (the symplectic scheme's next step, RunPoint::symplecticDt).
+constexpr int kCheckpointFormat = 4;
 
 }  // namespace ngrid::io

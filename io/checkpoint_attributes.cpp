@@ -44,7 +44,7 @@ std::string text(const Parts&... parts) {
 
 std::string negative(const char* name, long v) { return v < 0 ? text(name, " ", v, " is negative") : ""; }
 
-// Every attribute but attributes_checksum. The order is format 3's: the attributes checksum takes
+// Every attribute but attributes_checksum. The order is format 4's: the attributes checksum takes
 // the values in this order, and they are written and read in it.
 constexpr AttributeRow kRows[] = {
     {"ngrid_checkpoint", &Record::format},
@@ -82,10 +82,16 @@ constexpr AttributeRow kRows[] = {
        const std::int64_t v = a.verletMemory;
        return v != 0 && v != 1 ? text("verlet_memory ", v, " is not 0 or 1") : "";
      }},
+    {"integrator", &Record::integrator},
     {"verlet_step", &RunPoint::verletStep,
      [](const Record& a) -> std::string {
        const int v = a.point.verletStep;
        return v < 0 || v > 100000 ? text("verlet_step ", v, " is out of range") : "";
+     }},
+    {"symplectic_dt", &RunPoint::symplecticDt,
+     [](const Record& a) -> std::string {
+       const double dt = a.point.symplecticDt;
+       return !std::isfinite(dt) || dt < 0 ? text("symplectic_dt ", dt, " s is not a time step") : "";
      }},
     {"step", &RunPoint::step, [](const Record& a) { return negative("step", a.point.step); }},
     {"next_relayout_try", &RunPoint::nextRelayoutTry,

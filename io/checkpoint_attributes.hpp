@@ -32,7 +32,8 @@ struct CheckpointAttributes {
   std::uint64_t boundary = 0;               // boundary_particles, of the real ones
   std::uint64_t checksum = 0;               // over the cells (io/checkpoint.cpp)
   std::int64_t verletMemory = 0;            // 1: the dataset prev is stored
-  RunPoint point;                           // verlet_step, step, next_relayout_try, relayout_backoff, time
+  std::string integrator;                   // the time integration that wrote the state
+  RunPoint point;                           // verlet_step, symplectic_dt, step, next_relayout_try, relayout_backoff, time
 };
 
 // The hash of every attribute in table order (stored as attributes_checksum).

@@ -56,6 +56,7 @@ void RunCheckpoints::write() {
   }
   static_cast<RunPoint&>(d) = sim_.point();
   d.scene = scene_.sourceText;
+  d.integrator = sim_.integrator();
   io::writeCheckpoint(path_, comm, d);  // agreed over the ranks
   last_ = sim_.step();
 }
@@ -66,6 +67,7 @@ void RunCheckpoints::restart(const std::string& path, bool quiet) {
   expect.particles = sim_.particles();
   expect.boundary = sim_.particles() - sim_.params().nFluid;
   expect.verletMemory = sim_.wcsph() ? 1 : 0;
+  expect.integrator = sim_.integrator();
   const io::CheckpointData r = io::readCheckpoint(path, comm, 0, comm.root() ? io::kRestOfGrid : 0, expect);
   if (comm.root() && r.scene != scene_.sourceText)
     std::fprintf(stderr, "[ngrid] warning: %s was written for another scene text; continuing with this one\n",
