@@ -12,6 +12,7 @@ add_executable(ngrid_unit_tests
   test_choices.cpp
   test_scene_files.cpp
   test_mdbc.cpp
+  test_symplectic.cpp
   test_simulation.cpp
   mpi_test_main.cpp)
 ngrid_floor_includes(ngrid_unit_tests ${NGRID_ALL_FLOORS} tests)

@@ -87,6 +87,10 @@ refused mdbc_extrapolation "boundary.mdbc_extrapolation must be one of pressure_
 refused mdbc_extrapolation_dbc "boundary.mdbc_extrapolation applies to boundary.model = \"mdbc\" only" \
   --set boundary.mdbc_extrapolation=\"shepard\"
 refused boundary_model "boundary.model must be one of dbc, mdbc" --set boundary.model=\"ghost\"
+refused integrator "physics.integrator must be one of verlet, symplectic; got \"leapfrog\"" \
+  --set physics.integrator=\"leapfrog\"
+refused verlet_steps_symplectic "physics.verlet_steps applies to physics.integrator = \"verlet\" only" \
+  --set physics.integrator=\"symplectic\" --set physics.verlet_steps=20
 refused transport_nccl "--transport nccl: the NCCL halo transport is not usable by a run on one rank" --transport nccl --steps 5
 
 # Issue 20: the scene's name is the base of every snapshot's file name. A NUL cut the names short

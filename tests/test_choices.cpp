@@ -100,6 +100,7 @@ TEST(Choices, EverySceneChoiceRoundTripsThroughItsName) {
                                         {kMdbcShepard, "shepard"}});
   expectRoundTrips(OutputFormat::Vtk,
                    {{OutputFormat::Vtk, "vtk"}, {OutputFormat::Hdf5, "hdf5"}, {OutputFormat::None, "none"}});
+  expectRoundTrips(Integrator::Verlet, {{Integrator::Verlet, "verlet"}, {Integrator::Symplectic, "symplectic"}});
   expectRoundTrips(ExactKernel::Queued, {{ExactKernel::Queued, "queued"}, {ExactKernel::Flat, "flat"}});
   expectRoundTrips(GpuGather::Tiled, {{GpuGather::Tiled, "tiled"},
                                       {GpuGather::Tiled1, "tiled1"},

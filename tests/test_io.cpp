@@ -899,7 +899,7 @@ TEST(Checkpoint, DamagedOrForeignFilesGiveClearErrors) {
   removeShared(dir);
 }
 
-// The attributes are covered by their own checksum (format 3) and checked for what a run can use.
+// The attributes are covered by their own checksum (format 3 on) and checked for what a run can use.
 TEST(Checkpoint, EditedDamagedOrImplausibleAttributesAreRefusedByName) {
   const Comm c = world();
   const std::string dir = sharedDir("ckpt_attrs");
@@ -934,6 +934,10 @@ TEST(Checkpoint, EditedDamagedOrImplausibleAttributesAreRefusedByName) {
   nan.time = std::nan("");
   io::writeCheckpoint(dir + "/nan.h5", c, nan);
   expectThrowWith([&] { io::readCheckpoint(dir + "/nan.h5", c); }, "is not a time a run reaches");
+  io::CheckpointData step = checkpointOf(g, c.rank, 5);
+  step.symplecticDt = -1e-4;
+  io::writeCheckpoint(dir + "/dt.h5", c, step);
+  expectThrowWith([&] { io::readCheckpoint(dir + "/dt.h5", c); }, "symplectic_dt -0.0001 s is not a time step");
   // Against the scene: the boundary particles and the model's Verlet memory.
   io::CheckpointExpect boundary;
   boundary.boundary = g.all.nBound + 1;
@@ -942,6 +946,17 @@ TEST(Checkpoint, EditedDamagedOrImplausibleAttributesAreRefusedByName) {
   io::CheckpointExpect wcsph;
   wcsph.verletMemory = 1;
   expectThrowWith([&] { io::readCheckpoint(path, c, 0, io::kRestOfGrid, wcsph); }, "holds a Mueller state");
+  // ... and the integrator that wrote the state (physics.integrator).
+  io::CheckpointData verlet = checkpointOf(g, c.rank, 5);
+  verlet.integrator = "verlet";
+  io::writeCheckpoint(dir + "/verlet.h5", c, verlet);
+  io::CheckpointExpect symplectic;
+  symplectic.integrator = "symplectic";
+  expectThrowWith([&] { io::readCheckpoint(dir + "/verlet.h5", c, 0, io::kRestOfGrid, symplectic); },
+                  "holds a state of the verlet integrator, the scene runs symplectic (physics.integrator)");
+  io::CheckpointExpect same;
+  same.integrator = "verlet";
+  EXPECT_EQ(io::readCheckpoint(dir + "/verlet.h5", c, 0, io::kRestOfGrid, same).integrator, "verlet");
   removeShared(dir);
 }
 

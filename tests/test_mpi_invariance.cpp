@@ -16,13 +16,18 @@ namespace {
 // The default dam break, coarser: 12 x 10 x 20 fluid particles, 2,400 (with the WCSPH model, and its
 // walls of boundary particles, on the paper's radius-4 stencil, which keeps the slabs of 3 ranks
 // at rz = 4 layers and the test short: the invariance does not depend on the stencil).
-// `model` is "mueller" or "wcsph", optionally with the search after a colon ("wcsph:grid"); the
-// paper's stencil by default, whose re-layouts and recall these tests also follow.
+// `model` is "mueller", "wcsph" or "symplectic" (wcsph with physics.integrator = "symplectic"),
+// optionally with the search after a colon ("wcsph:grid"); the paper's stencil by default, whose
+// re-layouts and recall these tests also follow.
 Scene smallDam(std::string model, std::vector<std::string> sets = {}) {
   std::string search = "stencil";
   if (const auto colon = model.find(':'); colon != std::string::npos) {
     search = model.substr(colon + 1);
     model = model.substr(0, colon);
+  }
+  if (model == "symplectic") {
+    model = "wcsph";
+    sets.push_back("physics.integrator=symplectic");
   }
   sets.insert(sets.begin(), "run.neighbors=" + search);
   sets.push_back("physics.spacing=0.025");
@@ -33,8 +38,10 @@ Scene smallDam(std::string model, std::vector<std::string> sets = {}) {
 }
 Scene smallDefaultDam(std::vector<std::string> sets = {}) { return smallDam("mueller", sets); }
 
-// Steps of a test run: WCSPH steps cost more; 120 cross three Euler steps of its Verlet.
+// Steps of a test run: WCSPH steps cost more; 120 cross three Euler steps of its Verlet; a
+// symplectic step is two interactions.
 long stepsFor(const std::string& model, long mueller) {
+  if (model.rfind("symplectic", 0) == 0) return std::min(mueller, 60L);
   return model.rfind("wcsph", 0) == 0 ? std::min(mueller, 120L) : mueller;
 }
 
@@ -117,7 +124,7 @@ TEST_P(BothModels, AStirredFluidWhoseParticlesCrossSlabsStaysBitIdentical) {
   // memory with the particles); the state goes in by restore().
   const Comm c = test::world();
   const Scene sc = smallDam(GetParam(), {"grid.relayout_check_every=0"});
-  const int steps = 80;
+  const int steps = int(stepsFor(GetParam(), 80));
   Simulation sim(sc, test::distributedOptions(c, kMinLayers));
   test::stir(sim, sc.spacing);
   for (int i = 0; i < steps; ++i) sim.advance();
@@ -213,7 +220,8 @@ TEST(MpiInvariance, TheExactGridDeepensAShallowHaloAndStaysBitIdentical) {
 
 INSTANTIATE_TEST_SUITE_P(MpiInvariance, BothModels,
                          ::testing::Values(std::string("mueller"), std::string("wcsph"), std::string("mueller:grid"),
-                                           std::string("wcsph:grid")),
+                                           std::string("wcsph:grid"), std::string("symplectic"),
+                                           std::string("symplectic:grid")),
                          [](const auto& info) {
                            std::string n = info.param;
                            for (char& ch : n)

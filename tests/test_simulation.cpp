@@ -129,6 +129,33 @@ TEST(Simulation, OneAndTwoThreadsGiveBitIdenticalStates) {
   }
 }
 
+TEST(Simulation, SymplecticOneAndTwoThreadsGiveBitIdenticalStates) {
+  // The coarsened WCSPH dam break of the test above with the symplectic integrator: two interactions
+  // a step, the step chosen by the one before (RunPoint::symplecticDt), on both grid searches and
+  // the comparator.
+  const Scene sc = defaultScene({"physics.spacing=0.025", "physics.integrator=symplectic", "stencil.rx=4",
+                                 "stencil.ry=4", "stencil.rz=4"});
+  for (const char* search : {"grid", "stencil", "uniform"}) {
+    HostState states[2];
+    RunPoint points[2];
+    for (int t = 0; t < 2; ++t) {
+      omp_set_num_threads(t + 1);
+      SimulationOptions o;
+      o.neighbors = search;
+      Simulation sim(sc, o);
+      for (int i = 0; i < 50; ++i) sim.advance();
+      states[t] = sim.fetch();
+      points[t] = sim.point();
+    }
+    omp_set_num_threads(2);
+    EXPECT_TRUE(test::sameState(states[0], states[1])) << search;
+    EXPECT_EQ(points[0].time, points[1].time) << search;
+    EXPECT_EQ(points[0].symplecticDt, points[1].symplecticDt) << search;
+    EXPECT_GT(points[0].symplecticDt, 0.0) << search;
+    EXPECT_EQ(points[0].verletStep, 0) << search;
+  }
+}
+
 TEST(Simulation, ComparatorRunsTheSameSphAndStaysClose) {
   Scene sc = loadSceneFile(test::testDataPath("data_small_dam.toml"), {});
   SimulationOptions g, u;
@@ -220,5 +247,57 @@ TEST(Simulation, RestartFromACheckpointReproducesTheUninterruptedRun) {
   EXPECT_EQ(x.verletStep, y.verletStep);
   const nlohmann::json j = readJson(second + "/summary.json");
   EXPECT_EQ(j["restarted_from"], a.restart);
+}
+
+TEST(Simulation, ASymplecticRestartReproducesTheUninterruptedRunAndRefusesAnotherIntegrator) {
+  // The symplectic integrator carries its next step (symplectic_dt) across the checkpoint; its
+  // particles' memory is rewritten by every predictor, so the restart needs nothing else. mDBC walls
+  // on the exact grid, whose boundary densities come from their ghost nodes before each predictor.
+  const std::string whole = tempDir("sym_whole"), first = tempDir("sym_first"), second = tempDir("sym_second"),
+                    other = tempDir("sym_other");
+  RunArgs a;
+  a.backend = "cpu";
+  a.quiet = true;
+  a.sets = {"physics.spacing=0.025", "physics.integrator=symplectic", "boundary.model=mdbc",
+            "run.output_interval=0.002", "grid.relayout_check_every=5"};
+  a.out = whole;
+  a.steps = 50;
+  ASSERT_EQ(runCommand(a, Comm::world(), "whole"), 0);
+  a.out = first;
+  a.steps = 23;
+  ASSERT_EQ(runCommand(a, Comm::world(), "first"), 0);
+  a.out = second;
+  a.steps = 50;
+  a.restart = first + "/checkpoint.h5";
+  ASSERT_EQ(runCommand(a, Comm::world(), "second"), 0);
+  const io::CheckpointData x = io::readCheckpoint(whole + "/checkpoint.h5", Comm::world());
+  const io::CheckpointData y = io::readCheckpoint(second + "/checkpoint.h5", Comm::world());
+  const io::CheckpointData mid = io::readCheckpoint(first + "/checkpoint.h5", Comm::world());
+  EXPECT_EQ(mid.step, 23);
+  EXPECT_GT(mid.symplecticDt, 0.0);
+  EXPECT_EQ(x.step, 50);
+  EXPECT_EQ(y.step, 50);
+  EXPECT_EQ(x.integrator, "symplectic");
+  EXPECT_TRUE(test::sameState(x.state, y.state));
+  EXPECT_EQ(x.time, y.time);
+  EXPECT_EQ(x.symplecticDt, y.symplecticDt);
+  const nlohmann::json j = readJson(second + "/summary.json");
+  EXPECT_EQ(j["physics"]["integrator"], "symplectic");
+  EXPECT_EQ(j["neighbour_passes_per_step"], 2);
+  EXPECT_EQ(j["steps"], 50);
+  // A checkpoint of one integrator is refused by a run of the other, naming both and the key.
+  RunArgs b = a;
+  b.out = other;
+  b.sets = {"physics.spacing=0.025", "boundary.model=mdbc", "run.output_interval=0.002",
+            "grid.relayout_check_every=5"};
+  try {
+    runCommand(b, Comm::world(), "other");
+    ADD_FAILURE() << "a Verlet run restarted from a symplectic checkpoint";
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("holds a state of the symplectic integrator, the scene runs verlet (physics.integrator)"),
+              std::string::npos)
+        << m;
+  }
 }
 #endif

@@ -155,6 +155,15 @@ TEST(StillWater, StaysStillAndHydrostaticForOneSecond) {
   // term on everywhere.
 }
 
+// The symplectic integrator (physics.integrator = "symplectic", DualSPHysics' predictor-corrector):
+// the same tank passes the same checks as with Verlet.
+TEST(StillWater, SymplecticStaysStillAndHydrostaticForOneSecond) {
+  const StillRun r = runStill({"physics.integrator=symplectic"});
+  expectStill(r);
+  ASSERT_GE(r.fieldError.size(), 6u);
+  for (const auto& [depth, e] : r.fieldError) EXPECT_LT(std::fabs(e), 0.03) << "pressure field at depth " << depth;
+}
+
 TEST(StillWater, TheFullDiffusionTermKeepsEveryParticleHydrostatic) {
   const StillRun r = runStill({"physics.density_diffusion_term=fourtakas_full"});
   expectStill(r);
