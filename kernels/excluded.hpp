@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "hd.hpp"
+#include "sph_params.hpp"
 
 namespace ngrid {
 
@@ -23,5 +24,11 @@ NGRID_HD bool isExcluded(std::uint32_t id) { return (id & kExcludedBit) != 0; }
 NGRID_HD std::uint32_t particleId(std::uint32_t id) { return id & ~kExcludedBit; }
 // Whether the cell holds a particle of the scene (in the run or excluded from it): not a filler or a void.
 NGRID_HD bool holdsParticle(std::uint32_t id, std::uint32_t nReal) { return particleId(id) < nReal; }
+
+// Whether a fluid particle of density rho leaves the scene's range (physics.density_out_min / _max):
+// then the integration excludes it. A density that is not a number leaves it too.
+NGRID_HD bool densityOut(float rho, const SphParams& p) {
+  return p.rhoOutMax > 0.0f && !(rho >= p.rhoOutMin && rho <= p.rhoOutMax);
+}
 
 }  // namespace ngrid

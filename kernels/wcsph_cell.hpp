@@ -40,12 +40,6 @@ NGRID_HD void interactionCell(ConstStateView src, Vec4* res, std::size_t c, cons
   res[c] = finishInteraction(acc, va, id, p, m);
 }
 
-// Whether a fluid particle of density rho leaves the scene's range (physics.density_out_min / _max):
-// then it is excluded (kernels/excluded.hpp). A density that is not a number leaves it too.
-NGRID_HD bool densityOut(float rho, const SphParams& p) {
-  return p.rhoOutMax > 0.0f && !(rho >= p.rhoOutMin && rho <= p.rhoOutMax);
-}
-
 // One Verlet (or Euler) step of the particle in cell c, in place; returns false if its new state is
 // not finite. Fillers stay as they are; a fluid particle whose new density is out of range keeps the
 // state it had and is excluded (its id marked).

@@ -10,6 +10,7 @@
 
 #include "io/checkpoint.hpp"
 #include "kernels/excluded.hpp"
+#include "kernels/symplectic_math.hpp"
 #include "kernels/wcsph_cell.hpp"
 #include "src/commands.hpp"
 #include "src/simulation.hpp"
@@ -89,6 +90,32 @@ TEST(DensityOut, IntegrateCellExcludesOnlyFluidLeavingTheRange) {
   prev[0] = veld[0];
   EXPECT_TRUE(integrateCell(s, res, 0, step, p));
   EXPECT_EQ(id[0], 0u);
+}
+
+TEST(DensityOut, TheSymplecticCorrectorExcludesToo) {
+  SphParams p;
+  p.nReal = 1;
+  p.nFluid = 1;
+  p.rho0 = 1000;
+  p.invRho0 = 1e-3f;
+  p.taitB = 1e5f;
+  p.rhoOutMin = 700;
+  p.rhoOutMax = 1300;
+  Vec4 posp[1] = {{0, 0, 0, 0}}, veld[1] = {{0, 0, 0, 1000}}, prev[1] = {{0, 0, 0, 0}};
+  std::uint32_t id[1] = {0};
+  const Vec4 res[1] = {{0, 0, 0, 800}};  // a density rate that takes it past 1300 within the step
+  StateView s{posp, veld, id, prev};
+  SymplecticStage st;
+  st.dt = 1.0f;
+  st.dtHalf = 0.5f;
+  st.part = kSymplecticPredictor;
+  EXPECT_TRUE(symplecticCell(s, res, 0, st, p));
+  EXPECT_EQ(id[0], 0u) << "the predictor (1400 at the half step) does not exclude: DualSPHysics tests the corrector";
+  const Vec4 half = veld[0];
+  st.part = kSymplecticCorrector;
+  EXPECT_TRUE(symplecticCell(s, res, 0, st, p));
+  EXPECT_EQ(id[0], kExcludedBit) << "the corrected density leaves [700, 1300]";
+  EXPECT_EQ(std::memcmp(&veld[0], &half, sizeof half), 0) << "and the particle keeps its state";
 }
 
 TEST(DensityOut, ExcludedParticlesStayPutThroughStepsARelayoutAndThreads) {
