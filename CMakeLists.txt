@@ -167,6 +167,7 @@ add_library(ngrid_kernels STATIC
   kernels/sph_params.cpp
   kernels/cpu_ngrid.cpp
   kernels/cpu_exact.cpp
+  kernels/cpu_pair_list.cpp
   kernels/cpu_uniform.cpp
   kernels/cpu_backend.cpp
   kernels/backends.cpp)

@@ -32,11 +32,12 @@ std::uint64_t partialChecksum(const HostState& s, std::uint64_t offset) {
   const long long n = static_cast<long long>(s.size());
 #pragma omp parallel for reduction(+ : sum) schedule(static)
   for (long long c = 0; c < n; ++c) {
-    std::uint32_t w[13] = {};
+    std::uint32_t w[17] = {};
     std::memcpy(w, &s.posp[c], 16);
     std::memcpy(w + 4, &s.veld[c], 16);
     w[8] = s.id[c];
     if (s.withPrev) std::memcpy(w + 9, &s.prev[c], 16);
+    if (!s.listRef.empty()) std::memcpy(w + 13, &s.listRef[c], 16);
     std::uint64_t h = mix(offset + std::uint64_t(c));
     for (std::uint32_t v : w) h = mix(h ^ v);
     sum += h;
@@ -130,7 +131,7 @@ void rotateInto(const std::string& tmp, const std::string& path) {
 
 // An open checkpoint with its scalars read and checked; datasets opened.
 struct OpenCheckpoint {
-  h5::Hid file, posp, veld, id, prev;
+  h5::Hid file, posp, veld, id, prev, listRef;  // listRef: when the file holds the pair list's reference
   CheckpointData meta;
   std::uint64_t checksum = 0;
 };
@@ -220,6 +221,12 @@ void openChecked(const std::string& path, const Comm& comm, const CheckpointExpe
         throw std::runtime_error(ctx + ": dataset " + s.name + " is not " + std::to_string(m.cells) + " x " +
                                  std::to_string(s.dims.size() == 2 ? 4 : 1));
     }
+    // Optional: the exact grid's pair list, each cell's position at its build (HostState::listRef).
+    if (H5Lexists(o.file, "list_reference", H5P_DEFAULT) > 0) {
+      o.listRef = h5::Hid(h5::check(H5Dopen2(o.file, "list_reference", H5P_DEFAULT), ctx, "dataset list_reference"));
+      if (h5::datasetDims(o.listRef) != std::vector<std::uint64_t>{m.cells, 4})
+        throw std::runtime_error(ctx + ": dataset list_reference is not " + std::to_string(m.cells) + " x 4");
+    }
   });
 }
 
@@ -238,6 +245,9 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
   long root[6];
   std::copy(dimsNReal, dimsNReal + 6, root);
   if (comm.size > 1) MPI_Bcast(root, 6, MPI_LONG, 0, comm.comm);
+  // The pair list's reference travels when rank 0's block holds one (every rank with cells then must).
+  int withRef = comm.root() && !s.listRef.empty() ? 1 : 0;
+  if (comm.size > 1) MPI_Bcast(&withRef, 1, MPI_INT, 0, comm.comm);
   const std::vector<Block> blocks = allBlocks(comm, {data.cellOffset, std::uint64_t(s.size())});
   std::uint64_t cells = 0;
   for (const Block& b : blocks) cells += b.count;
@@ -246,6 +256,10 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
       throw std::runtime_error(ctx + ": state arrays of different lengths (posp " + std::to_string(s.size()) +
                                ", veld " + std::to_string(s.veld.size()) + ", id " + std::to_string(s.id.size()) +
                                ", prev " + std::to_string(s.prev.size()) + ")");
+    if (s.listRef.size() != (withRef && s.size() ? s.size() : 0))
+      throw std::runtime_error(ctx + ": the pair list's reference holds " + std::to_string(s.listRef.size()) +
+                               " cells, the block " + std::to_string(s.size()) + " (rank 0's has " +
+                               (withRef ? "one" : "none") + ")");
     if (!std::equal(root, root + 6, dimsNReal))
       throw std::runtime_error(ctx + ": grid " + dimsText(s.dims) + " with " + std::to_string(s.nReal) +
                                " particles differs from rank 0's " + std::to_string(root[0]) + " x " +
@@ -282,8 +296,8 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
   a.verletMemory = root[5];
   a.integrator = integrator;
   a.point = at;
-  const int sets = root[5] ? 4 : 3;
-  const std::uint64_t bytes = cells * (root[5] ? 52 : 36);
+  const int sets = (root[5] ? 4 : 3) + withRef;
+  const std::uint64_t bytes = cells * ((root[5] ? 52 : 36) + (withRef ? 16 : 0));
   h5::CollectiveFile f(comm, path, ctx,
                        h5::CollectiveFile::estimate(bytes, sets, scene.size() + a.layout.size() + 1024));
   f.step([&] { writeAttributes(f.file(), a); });
@@ -291,11 +305,13 @@ void writeCheckpoint(const std::string& path, const Comm& comm, const Checkpoint
   const hid_t veld = f.dataset("veld", H5T_IEEE_F32LE, cells, 4);
   const hid_t id = f.dataset("id", H5T_STD_U32LE, cells, 0);
   const hid_t prev = root[5] ? f.dataset("prev", H5T_IEEE_F32LE, cells, 4) : H5I_INVALID_HID;
+  const hid_t ref = withRef ? f.dataset("list_reference", H5T_IEEE_F32LE, cells, 4) : H5I_INVALID_HID;
   f.flush();
   f.writeRows(posp, H5T_NATIVE_FLOAT, data.cellOffset, s.size(), s.posp.data());
   f.writeRows(veld, H5T_NATIVE_FLOAT, data.cellOffset, s.size(), s.veld.data());
   f.writeRows(id, H5T_NATIVE_UINT32, data.cellOffset, s.size(), s.id.data());
   if (root[5]) f.writeRows(prev, H5T_NATIVE_FLOAT, data.cellOffset, s.size(), s.prev.data());
+  if (withRef) f.writeRows(ref, H5T_NATIVE_FLOAT, data.cellOffset, s.size(), s.listRef.data());
   f.commit([&](const std::string& tmp) { rotateInto(tmp, path); });
 }
 
@@ -338,6 +354,10 @@ CheckpointData readCheckpoint(const std::string& path, const Comm& comm, std::ui
   read(o.veld, H5T_NATIVE_FLOAT, m.state.veld.data());
   read(o.id, H5T_NATIVE_UINT32, m.state.id.data());
   if (m.state.withPrev) read(o.prev, H5T_NATIVE_FLOAT, m.state.prev.data());
+  if (o.listRef.get() != H5I_INVALID_HID) {
+    m.state.listRef.resize(cellCount);
+    read(o.listRef, H5T_NATIVE_FLOAT, m.state.listRef.data());
+  }
   const std::uint64_t mine = partialChecksum(m.state, cellOffset);
   const bool tiled = tilingProblem(allBlocks(comm, {cellOffset, cellCount}), m.cells).empty();
   const std::uint64_t total = tiled ? checksumOverRanks(comm, mine) : mine;

@@ -80,6 +80,8 @@ inline std::string previousCheckpointPath(const std::string& path) {
 //    plausibility: step >= 0, time finite and >= 0, grid dims positive and matching the cells).
 // 4: integrator (the time integration's name: a state of one is refused by a run of another) and
 //    symplectic_dt (the symplectic scheme's next step, RunPoint::symplecticDt).
-constexpr int kCheckpointFormat = 4;
+// 5: list_reference, optional (the exact grid's pair list: each cell's position at the list's build,
+//    HostState::listRef), covered by the cells' checksum.
+constexpr int kCheckpointFormat = 5;
 
 }  // namespace ngrid::io

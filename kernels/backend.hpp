@@ -10,11 +10,13 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "host_state.hpp"
 #include "kernels/sph_params.hpp"
 #include "kernels/neighbour_search.hpp"
+#include "kernels/pair_list.hpp"
 #include "kernels/stencil.hpp"
 #include "kernels/uniform_gather.hpp"
 #include "kernels/probe_math.hpp"
@@ -83,6 +85,23 @@ class NgridBackend {
   // The exact grid: builds this step's search over every layer held, halo layers included (after the
   // halo exchange and before the gathers); the stencil needs none.
   virtual void prepareSearch() {}
+  // The exact grid's pair list (GridSearch::listSkin > 0, kernels/pair_list.hpp): built from this
+  // step's search (after prepareSearch) for the cells of layers [k0, k1), their positions its
+  // reference. While it is built, interact() walks it instead of searching and prepareSearch()
+  // builds nothing (but mDBC's search of the ghost nodes); load(), sortLines() and expirePairList()
+  // drop it.
+  virtual void buildPairList(int, int) { unsupported("the exact grid's pair list (grid.list_skin)"); }
+  virtual void expirePairList() {}
+  virtual bool pairListBuilt() const { return false; }
+  // The largest squared displacement (m^2) of a real particle of the listed cells since the build.
+  virtual float pairListDisplacement2() { unsupported("the exact grid's pair list (grid.list_skin)"); }
+  virtual PairListStats pairListStats() const { return {}; }
+  // Each listed cell's position at the build (the cells of buildPairList's layers).
+  virtual std::vector<Vec4> pairListReference() { unsupported("the exact grid's pair list (grid.list_skin)"); }
+  // Diagnostics: the pairs (ids) the interaction over the list evaluates on the state as it is.
+  virtual std::vector<std::pair<std::uint32_t, std::uint32_t>> listedPairs() {
+    unsupported("the pair list's diagnostics");
+  }
   virtual void load(const HostState& s) = 0;   // into A (and the Verlet memory); s.dims are the local dims
   virtual void fetch(HostState& s) = 0;        // from A (and the Verlet memory when the model keeps one)
   virtual void sortLines(int axis, int k0, int k1) = 0;

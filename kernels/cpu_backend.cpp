@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "kernels/cpu_exact.hpp"
+#include "kernels/cpu_pair_list.hpp"
 #include "kernels/cpu_kernels.hpp"
 #include "kernels/mdbc_math.hpp"
 #include "kernels/sort_keys.hpp"
@@ -35,6 +36,7 @@ class CpuNgrid final : public NgridBackend {
   }
   void prepareSearch() override {
     if (!exact()) return;
+    if (listBuilt_ && ghosts_.empty()) return;  // the list stands for the search
     cpu::buildExactSearch(a_.cview(), a_.dims, p_, exact_);
     if (ghosts_.empty() || !mdbcCorrection_) return;
     // mDBC: every boundary particle held (halo layers included).
@@ -43,6 +45,26 @@ class CpuNgrid final : public NgridBackend {
       forEachExactNeighbour(x.spec, x.entries.data(), x.binStart.data(), g, true, visit);
     });
   }
+  void buildPairList(int k0, int k1) override {
+    if (!exact() || !(search_.listSkin > 0)) throw std::logic_error("CPU backend: a pair list without grid.list_skin");
+    cpu::buildPairList(a_.cview(), a_.dims, exact_, search_.list, k0, k1, p_, list_);
+    listBuilt_ = true;
+  }
+  void expirePairList() override { listBuilt_ = false; }
+  bool pairListBuilt() const override { return listBuilt_; }
+  float pairListDisplacement2() override {
+    if (!listBuilt_) throw std::logic_error("CPU backend: the displacement of a pair list not built");
+    return cpu::listMaxDisplacement2(a_.cview(), list_, p_);
+  }
+  PairListStats pairListStats() const override { return {list_.candidates, list_.bytes()}; }
+  std::vector<Vec4> pairListReference() override {
+    if (!listBuilt_) throw std::logic_error("CPU backend: the reference of a pair list not built");
+    return list_.ref;
+  }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> listedPairs() override {
+    if (!listBuilt_) throw std::logic_error("CPU backend: the pairs of a pair list not built");
+    return cpu::listPairs(a_.cview(), list_, p_);
+  }
   void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override {
     if (!exact()) unsupportedFeature(device() + " with the paper's stencil", "mDBC walls (boundary.model = \"mdbc\")");
     ghosts_ = ghosts;
@@ -50,6 +72,7 @@ class CpuNgrid final : public NgridBackend {
   void setMdbcCorrection(bool on) override { mdbcCorrection_ = on; }
   void load(const HostState& s) override {
     a_ = s;
+    listBuilt_ = false;
     // B: Mueller's second buffer, or WCSPH's interaction results (in posp); never the Verlet memory.
     b_.shapeLike(s);
     b_.withPrev = false;
@@ -60,7 +83,10 @@ class CpuNgrid final : public NgridBackend {
     maxima_ = {};
   }
   void fetch(HostState& s) override { s = a_; }
-  void sortLines(int axis, int k0, int k1) override { cpu::sortLines(a_.view(), a_.dims, axis, k0, k1); }
+  void sortLines(int axis, int k0, int k1) override {
+    listBuilt_ = false;  // the cells the list names move
+    cpu::sortLines(a_.view(), a_.dims, axis, k0, k1);
+  }
   void density(int k0, int k1) override {
     if (exact()) return cpu::exactDensity(a_.cview(), b_.view(), a_.dims, exact_, k0, k1, p_);
     cpu::density(a_.cview(), b_.view(), a_.dims, stencil_.data(), int(stencil_.size()), k0, k1, p_);
@@ -71,6 +97,7 @@ class CpuNgrid final : public NgridBackend {
     if (bad >= 0 && bad_ < 0) bad_ = bad;
   }
   void interact(int k0, int k1) override {
+    if (listBuilt_) return maxima_.merge(cpu::listInteract(a_.cview(), b_.posp.data(), a_.dims, list_, k0, k1, p_));
     if (exact()) return maxima_.merge(cpu::exactInteract(a_.cview(), b_.posp.data(), a_.dims, exact_, k0, k1, p_));
     maxima_.merge(cpu::interact(a_.cview(), b_.posp.data(), a_.dims, stencil_.data(), int(stencil_.size()), k0, k1, p_));
   }
@@ -166,7 +193,8 @@ class CpuNgrid final : public NgridBackend {
   StageTimes takeTimes() override { return timer_.take(); }
   std::size_t deviceBytes() const override {
     return 2 * a_.size() * kBytesPerParticleBuffer + a_.prev.size() * sizeof(Vec4) +
-           exact_.entries.capacity() * sizeof(SearchEntry) + exact_.binStart.capacity() * sizeof(std::uint32_t);
+           exact_.entries.capacity() * sizeof(SearchEntry) + exact_.binStart.capacity() * sizeof(std::uint32_t) +
+           list_.bytes();
   }
   void synchronize() override {}
 
@@ -177,6 +205,8 @@ class CpuNgrid final : public NgridBackend {
   GridSearch search_;
   std::vector<CellOffset> stencil_;
   cpu::ExactSearch exact_;
+  cpu::PairList list_;
+  bool listBuilt_ = false;
   std::vector<Vec4> ghosts_;  // mDBC: ghost node offsets by boundary id (empty: DBC)
   bool mdbcCorrection_ = true;  // mDBC: the boundary densities from the ghost nodes before an interaction
   HostState a_, b_;

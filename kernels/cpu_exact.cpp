@@ -148,18 +148,6 @@ long long exactForces(ConstStateView src, StateView dst, GridDims g, const Exact
   return bad;
 }
 
-namespace {
-
-// The pair terms' own test (WcsphAccumulator::addFluid, addBoundary): whether b counts for a.
-bool pairCounts(const Vec4& pa, std::uint32_t ida, const Vec4& pb, std::uint32_t idb, const SphParams& p) {
-  if (isFluid(ida, p) ? idb >= p.nReal : !isFluid(idb, p)) return false;
-  const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-  const float r2 = dx * dx + dy * dy + dz * dz;
-  return r2 < p.h2 && !(r2 < kMinPairDistance2);
-}
-
-}  // namespace
-
 std::vector<std::pair<std::uint32_t, std::uint32_t>> exactPairs(ConstStateView src, GridDims g, const ExactSearch& x,
                                                                 int k0, int k1, const SphParams& p) {
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> perThread(static_cast<std::size_t>(omp_get_max_threads()));
@@ -170,7 +158,7 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> exactPairs(ConstStateView s
       if (ida >= p.nReal) return;
       const Vec4 pa = src.posp[c];
       BrickNeighbours{x, cand, isBoundary(ida, p)}(pa, [&](std::size_t n) {
-        if (pairCounts(pa, ida, src.posp[n], src.id[n], p)) out.push_back({ida, src.id[n]});
+        if (pairTermsCount(pa, ida, src.posp[n], src.id[n], p)) out.push_back({ida, src.id[n]});
       });
     });
   });

@@ -17,6 +17,10 @@ struct HostState {
   // n - 1), kept when withPrev; it travels with its particle wherever the particle goes.
   std::vector<Vec4> prev;
   bool withPrev = false;
+  // The exact grid's pair list (kernels/pair_list.hpp): each cell's position when the list was last
+  // built, so that the list is built again exactly as it was (a checkpoint, a re-cut of the slabs).
+  // Empty when none travels; only fetches that ask for it fill it, and no re-layout keeps it.
+  std::vector<Vec4> listRef;
   std::uint32_t nReal = 0;
   std::uint32_t nBound = 0;       // the last nBound real ids are fixed boundary particles
 

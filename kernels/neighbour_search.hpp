@@ -42,6 +42,10 @@ struct GridSearch {
   NeighbourSearch kind = NeighbourSearch::Stencil;
   std::vector<CellOffset> stencil;  // Stencil: the offsets, in order
   ExactSearchSpec exact;            // Grid: the bricks and bins
+  // Grid, WCSPH: the pair list's skin, a fraction of the support (0: no list, the search every
+  // step; kernels/pair_list.hpp), and the search's bins queried with the list's reach.
+  float listSkin = 0;
+  ExactSearchSpec list;
 };
 
 inline GridSearch stencilSearch(const std::vector<CellOffset>& st) {

@@ -36,6 +36,17 @@ NGRID_HD bool isBoundary(std::uint32_t id, const SphParams& p) { return id >= p.
 // Pairs closer than this are skipped (a particle and itself, or two that coincide).
 constexpr float kMinPairDistance2 = 1e-18f;
 
+// The pair terms' own test (WcsphAccumulator::addFluid, addBoundary): whether neighbour b counts for
+// particle a (a fluid particle with any real particle, a boundary particle with fluid), closer than
+// the support and not coincident. For the searches' tests and diagnostics.
+NGRID_HD bool pairTermsCount(const Vec4& pa, std::uint32_t ida, const Vec4& pb, std::uint32_t idb, const SphParams& p) {
+  if (ida >= p.nReal) return false;
+  if (isFluid(ida, p) ? idb >= p.nReal : !isFluid(idb, p)) return false;
+  const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+  const float r2 = dx * dx + dy * dy + dz * dz;
+  return r2 < p.h2 && !(r2 < kMinPairDistance2);
+}
+
 // The kernel's gradient as a factor of the separation: grad_a W_ab = fac (r_a - r_b). Both kernel
 // functions hold within the support (r^2 < h2) only; the callers test that first.
 NGRID_HD float kernelGradFactorAt(float r, float q, const SphParams& p) {

@@ -54,6 +54,7 @@ HostState scatterSlabs(const Comm& comm, const SlabDecomposition& d, const HostS
     out.veld = g.veld;
     out.id = g.id;
     out.prev = g.prev;
+    out.listRef = g.listRef;
     return out;
   }
   if (comm.root() && g.size() != d.global().cells()) throw std::logic_error("scatterSlabs: the state does not fill the grid");
@@ -70,6 +71,14 @@ HostState scatterSlabs(const Comm& comm, const SlabDecomposition& d, const HostS
   if (out.withPrev)
     MPI_Scatterv(comm.root() ? g.prev.data() : nullptr, counts.data(), offsets.data(), v4.get(), out.prev.data(), n,
                  v4.get(), 0, comm.comm);
+  int withRef = comm.root() && !g.listRef.empty() ? 1 : 0;
+  MPI_Bcast(&withRef, 1, MPI_INT, 0, comm.comm);
+  if (withRef) {
+    if (comm.root() && g.listRef.size() != g.size()) throw std::logic_error("scatterSlabs: the list's reference does not fill the grid");
+    out.listRef.resize(out.size());
+    MPI_Scatterv(comm.root() ? g.listRef.data() : nullptr, counts.data(), offsets.data(), v4.get(), out.listRef.data(),
+                 n, v4.get(), 0, comm.comm);
+  }
   return out;
 }
 
@@ -96,6 +105,12 @@ HostState gatherSlabs(const Comm& comm, const SlabDecomposition& d, const HostSt
   MPI_Gatherv(owned.id.data(), n, MPI_UINT32_T, g.id.data(), counts.data(), offsets.data(), MPI_UINT32_T, 0, comm.comm);
   if (owned.withPrev)
     MPI_Gatherv(owned.prev.data(), n, v4.get(), g.prev.data(), counts.data(), offsets.data(), v4.get(), 0, comm.comm);
+  if (!owned.listRef.empty()) {  // every rank or none (the list is built on all of them at once)
+    if (owned.listRef.size() != owned.size()) throw std::logic_error("gatherSlabs: the list's reference is not the slab's");
+    if (comm.root()) g.listRef.resize(g.size());
+    MPI_Gatherv(owned.listRef.data(), n, v4.get(), g.listRef.data(), counts.data(), offsets.data(), v4.get(), 0,
+                comm.comm);
+  }
   return g;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -153,10 +154,43 @@ void NgridSolver::load(const HostState& owned) {
   if (withPrev_) std::copy(owned.prev.begin(), owned.prev.end(), s.prev.begin() + off);
   // The plan's messages are views of the loaded state (which a load may move): made anew each time.
   dropPlan();
-  b_->load(s);
+  b_->load(s);  // drops the pair list
+  expiryKnown_ = false;
   makePlan();
   nReal_ = owned.nReal;
   nBound_ = owned.nBound;
+  if (!owned.listRef.empty() && pairListOn()) restoreList(owned.listRef);
+}
+
+void NgridSolver::restoreList(const std::vector<Vec4>& ref) {
+  const int nk = halo_->ownEnd() - halo_->ownBegin();
+  HostState now;
+  now.withPrev = withPrev_;
+  b_->getLayers(Buffer::A, halo_->ownBegin(), nk, now);
+  if (ref.size() != now.size()) throw std::logic_error("ngrid solver: the pair list's reference is not the slab's");
+  // A particle excluded since the build: the next interaction would build the list anew, so it does here.
+  double excludedSince = 0;
+  for (std::size_t c = 0; c < ref.size(); ++c)
+    if (ref[c].w != 0.0f && now.id[c] >= nReal_) excludedSince = 1;
+  if (maxOverRanks(comm_, excludedSince) > 0) return;
+  HostState then = now;
+  then.posp = ref;
+  b_->setLayers(Buffer::A, halo_->ownBegin(), nk, then);
+  ensureHaloDepth();  // as at the build (it may load the state anew: the owned layers stay)
+  rebuildList_ = true;
+  b_->stageBegin(kDensity);
+  halo_->exchange(*b_, Buffer::A, HaloFields::All);
+  buildSearch();
+  b_->stageEnd(kDensity);
+  haloA_.add(halo_->takeCounters());
+  b_->setLayers(Buffer::A, halo_->ownBegin(), nk, now);  // the halo layers follow at the next exchange
+  expiryKnown_ = false;
+}
+
+void NgridSolver::fetchWithList(HostState& owned) {
+  fetch(owned);
+  owned.listRef.clear();
+  if (pairListOn() && b_->pairListBuilt()) owned.listRef = b_->pairListReference();
 }
 
 void NgridSolver::fetch(HostState& owned) {
@@ -209,6 +243,15 @@ void NgridSolver::buildSearch() {
   b_->stageEnd(kDensity);
   b_->stageBegin(kSearch);
   b_->prepareSearch();
+  if (rebuildList_) {
+    b_->buildPairList(halo_->ownBegin(), halo_->ownEnd());
+    rebuildList_ = false;
+    expiryKnown_ = false;
+    ++list_.builds;
+    const PairListStats st = b_->pairListStats();
+    list_.candidates = st.candidates;
+    list_.bytes = st.bytes;
+  }
   b_->stageEnd(kSearch);
   b_->stageBegin(kDensity);
 }
@@ -255,7 +298,28 @@ LayerExtents NgridSolver::layerExtents() {
 
 // The support the halo depths are asked for: the pairs' cutoff with a margin for the rounding of the
 // pair terms' own distance.
-float NgridSolver::haloSupport() const { return support_ * (1.0f + 1e-4f); }
+float NgridSolver::haloSupport() const {
+  const float reach = pairListOn() ? support_ * (1.0f + search_.listSkin) : support_;
+  return reach * (1.0f + 1e-4f);
+}
+
+bool NgridSolver::searchRenews() {
+  if (!pairListOn() || !b_->pairListBuilt()) return true;
+  if (!expiryKnown_) {
+    const double d2 = maxOverRanks(comm_, double(b_->pairListDisplacement2()));
+    if (d2 < double(kExcludedSinceBuild)) list_.largestDisplacement = std::max(list_.largestDisplacement, std::sqrt(d2));
+    listExpired_ = !pairListHolds(float(d2), support_, search_.listSkin);
+    expiryKnown_ = true;
+  }
+  return listExpired_;
+}
+
+void NgridSolver::renewSearch() {
+  b_->expirePairList();
+  expiryKnown_ = false;
+}
+
+PairListCounters NgridSolver::pairListCounters() const { return list_; }
 
 int NgridSolver::deepestHaloNeed() { return ngrid::deepestHaloNeed(layerExtents(), haloSupport()); }
 
@@ -279,8 +343,13 @@ void NgridSolver::ensureHaloDepth() {
 }
 
 StepMaxima NgridSolver::interact() {
-  maintain();
-  ensureHaloDepth();
+  const bool renew = searchRenews();
+  if (renew) {
+    maintain();
+    ensureHaloDepth();
+  }
+  rebuildList_ = renew && pairListOn();
+  if (pairListOn()) ++list_.interactions;
   b_->stageBegin(kDensity);
   gatherWithHalo(Buffer::A, HaloFields::All, [&](int k0, int k1) { b_->interact(k0, k1); }, haloA_, true);
   const StepMaxima m = b_->takeMaxima();
@@ -289,6 +358,7 @@ StepMaxima NgridSolver::interact() {
 }
 
 void NgridSolver::integrate(const VerletStep& s) {
+  expiryKnown_ = false;
   b_->stageBegin(kForces);
   timed(halo_->ownBegin(), halo_->ownEnd(), [&](int k0, int k1) { b_->integrate(k0, k1, s); });
   b_->stageEnd(kForces);
@@ -296,6 +366,7 @@ void NgridSolver::integrate(const VerletStep& s) {
 }
 
 void NgridSolver::integrateSymplectic(const SymplecticStage& s) {
+  expiryKnown_ = false;
   b_->stageBegin(kForces);
   timed(halo_->ownBegin(), halo_->ownEnd(), [&](int k0, int k1) { b_->integrateSymplectic(k0, k1, s); });
   b_->stageEnd(kForces);

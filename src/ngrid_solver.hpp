@@ -24,6 +24,14 @@
 
 namespace ngrid {
 
+// The pair list's work since the start.
+struct PairListCounters {
+  long long builds = 0, interactions = 0;
+  long long candidates = 0;        // listed at the last build (this rank)
+  std::size_t bytes = 0;           // the list's (this rank)
+  double largestDisplacement = 0;  // m: the most a particle moved within one list's life (over ranks)
+};
+
 struct SlabCounters {
   long long steps = 0;
   HaloCounters haloA, haloB;  // before density, before forces
@@ -52,6 +60,9 @@ class NgridSolver final : public Solver {
   // is the whole grid of `owned`.
   void load(const HostState& owned) override;
   void fetch(HostState& owned) override;        // the owned layers of A
+  // fetch(), and the pair list's reference when one is built (HostState::listRef): a load() of the
+  // result, on any layout and rank count, builds the same list again.
+  void fetchWithList(HostState& owned);
   void step() override;  // Mueller: maintain(), then simulate()
   void maintain();       // the three passes, Z across ranks: every global line sorted
   void simulate();       // Mueller: density and forces, each after its halo exchange
@@ -70,6 +81,19 @@ class NgridSolver final : public Solver {
   std::vector<Vec4> samplePositions(std::size_t stride) override;
 
   SlabCounters takeCounters();
+  // The exact grid's pair list (GridSearch::listSkin > 0, kernels/pair_list.hpp). Each interaction
+  // first asks whether the list still holds (every particle moved less than skin * support / 2
+  // since its build, over all ranks); if not, the grid is sorted and the list built anew. Between
+  // builds no cell changes hands, so the interaction is bit for bit the same on any rank count.
+  bool pairListOn() const { return search_.kind == NeighbourSearch::Grid && search_.listSkin > 0; }
+  // Whether the next interaction will sort and search anew (always without a list); collective.
+  // A change of layout (a re-cut of the slabs) keeps the run bit for bit the same only then.
+  bool searchRenews();
+  // The next interaction builds the list anew (a checkpoint: a run restarted from it builds there).
+  void renewSearch();
+  PairListCounters pairListCounters() const;
+  // Diagnostics: the pairs the next interaction evaluates over the list, if it does not renew it.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> listedPairs() { return b_->listedPairs(); }
   int haloDeepenings() const { return haloDeepenings_; }  // times the exact grid deepened the halo
   // The exact grid: mpi/halo_depth.hpp's deepestHaloNeed of the state as it is; collective, the same
   // on every rank and rank count.
@@ -93,6 +117,9 @@ class NgridSolver final : public Solver {
  private:
   void dropPlan();
   void buildSearch();  // the exact grid's search over the layers held, after the halo exchange
+  // The pair list as it was built, from each owned cell's position then (load() with a listRef): the
+  // state at the build is put back for the build, then the state as it is.
+  void restoreList(const std::vector<Vec4>& ref);
   // The exact grid on several ranks: deepens the halo (a new plan, the same state) when a particle
   // beyond it could lie within the support of an owned one (mpi/halo_depth.hpp); collective.
   void ensureHaloDepth();
@@ -107,6 +134,10 @@ class NgridSolver final : public Solver {
   Comm comm_;
   GridSearch search_;
   float support_ = 0;       // m: the pairs' cutoff (SphParams::h)
+  bool rebuildList_ = false;      // this interaction builds the pair list (after the halo exchange)
+  bool expiryKnown_ = false;      // listExpired_ holds for the state as it is
+  bool listExpired_ = true;
+  PairListCounters list_;
   int haloDeepenings_ = 0;
   std::unique_ptr<NgridBackend> b_;
   std::unique_ptr<HaloTransport> t_;

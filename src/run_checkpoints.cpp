@@ -40,7 +40,7 @@ void RunCheckpoints::write() {
   outputs_.drain();
   const Comm& comm = sim_.comm();
   io::CheckpointData d;
-  d.state = sim_.fetch();  // gathered on rank 0; the other ranks pass an empty block
+  d.state = sim_.fetchWithList();  // gathered on rank 0; the other ranks pass an empty block
   collectively(comm, [&] {
     const std::string bad = comm.root() ? describeNonFinite(d.state) : "";
     if (!bad.empty())

@@ -397,6 +397,10 @@ void readGrid(Reader& r, Scene& s) {
       fail(origin, "grid.brick_extent must be in [0, 1000] spacings on every axis, got " +
                        std::to_string(s.brickExtent[a]));
   s.recallSamples = int(r.integer("grid.recall_samples", s.recallSamples, 1, 100000000));
+  s.listSkin = r.number("grid.list_skin", s.listSkin);
+  if (!(s.listSkin >= 0 && s.listSkin <= 1))
+    fail(origin, "grid.list_skin must be in [0, 1] (a fraction of the support; 0: no pair list), got " +
+                     std::to_string(s.listSkin));
 }
 
 void readRun(Reader& r, Scene& s) {

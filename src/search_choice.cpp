@@ -22,10 +22,10 @@ NeighbourSearch parseNeighbourSearch(const std::string& name, const std::string&
 
 const char* searchName(NeighbourSearch s) { return choicesOf(s).name(s); }
 
-ExactSearchSpec exactSearchFor(const Scene& s, const SphParams& p, double margin) {
+ExactSearchSpec exactSearchFor(const Scene& s, const SphParams& p, double margin, double reachFactor) {
   ExactSearchSpec x;
-  const double reach = double(p.h), dp = s.spacing;
-  const double bin = reach * s.binSize * (1.0 + 1e-5);
+  const double reach = double(p.h) * reachFactor, dp = s.spacing;
+  const double bin = double(p.h) * s.binSize * (1.0 + 1e-5);
   x.invBin = float(1.0 / bin);
   double far = 0;
   for (int a = 0; a < 3; ++a) {

@@ -27,7 +27,8 @@ const char* searchName(NeighbourSearch s);
 
 // The exact grid's bricks and bins for a scene (the same on every rank and backend): bins of
 // grid.bin_size supports over the box widened by `margin` (m) on every side, bricks of
-// grid.brick_cells cells, boxes of at most grid.brick_extent spacings per axis.
-ExactSearchSpec exactSearchFor(const Scene& s, const SphParams& p, double margin);
+// grid.brick_cells cells, boxes of at most grid.brick_extent spacings per axis. reachFactor: the
+// queries' reach in supports (the pair list's 1 + grid.list_skin); the bins stay those of the support.
+ExactSearchSpec exactSearchFor(const Scene& s, const SphParams& p, double margin, double reachFactor = 1.0);
 
 }  // namespace ngrid

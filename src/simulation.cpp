@@ -99,7 +99,14 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
   const double margin = phys_.wcsph ? (phys_.boundaryLayers + 1) * scene_.spacing : 0.0;
   gridSearch_.kind = search_;
   gridSearch_.stencil = stencil_;
-  if (search_ == NeighbourSearch::Grid) gridSearch_.exact = exactSearchFor(scene_, params_, margin);
+  if (search_ == NeighbourSearch::Grid) {
+    gridSearch_.exact = exactSearchFor(scene_, params_, margin);
+    // WCSPH's interaction walks a pair list (kernels/pair_list.hpp); Mueller's passes search.
+    if (phys_.wcsph && scene_.listSkin > 0) {
+      gridSearch_.listSkin = float(scene_.listSkin);
+      gridSearch_.list = exactSearchFor(scene_, params_, margin, 1.0 + scene_.listSkin);
+    }
+  }
   // mDBC's ghost nodes, by boundary id (one rank: the check above).
   std::vector<Vec4> ghosts;
   if (phys_.wcsph && scene_.boundaryModel == kBoundaryMdbc) ghosts = boundaryGhosts(scene_, s, params_.nFluid);
@@ -196,7 +203,7 @@ bool Simulation::rebalance(bool force) {
   const double imbalance = work_.imbalance();
   if (balance_ != SlabBalance::Work || imbalance <= 0) return false;
   if (!force && imbalance <= 1.0 + kBalanceTolerance) return false;
-  const HostState g = fetch();
+  const HostState g = fetchWithList();  // a re-cut builds the same pair list again
   int move = 0;
   std::vector<int> starts = decomp_.starts();
   double predicted = 0;
@@ -394,6 +401,13 @@ HostState Simulation::fetchLocal() {
 HostState Simulation::fetch() {
   if (!isNgrid()) return fetchLocal();
   return gatherSlabs(comm_, decomp_, fetchLocal());
+}
+
+HostState Simulation::fetchWithList() {
+  if (!ngrid_) return fetch();
+  HostState s;
+  ngrid_->fetchWithList(s);
+  return gatherSlabs(comm_, decomp_, s);
 }
 
 std::vector<long long> Simulation::activeParticlesPerRank() {

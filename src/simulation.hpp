@@ -80,6 +80,9 @@ class Simulation {
   // On several ranks every call below that touches the state is collective: every rank calls it.
   void advance();              // one step (WCSPH: its dt from the CFL condition), plus the periodic checks
   HostState fetch();           // the global state (grid order for ngrid); on several ranks on rank 0 only
+  // fetch(), with the pair list's reference (HostState::listRef) when the exact grid keeps a list:
+  // restore() or a re-cut of the result builds the same list again.
+  HostState fetchWithList();
   HostState fetchLocal();      // this rank's owned layers (dims NX x NY x owned); one rank: the state
   RecallStats recall();        // sampled recall of the current grid (1 for the comparator), on every rank
   // Recall of a state fetched with fetch(): measured on rank 0, the result on every rank.

@@ -144,6 +144,24 @@ nlohmann::json searchJson(Simulation& sim) {
   if (sim.search() != NeighbourSearch::Grid) return j;
   const HostState g = sim.fetch();  // collective; the global state on rank 0
   if (sim.ngridSolver()) j["halo_deepenings"] = sim.ngridSolver()->haloDeepenings();
+  if (sim.ngridSolver() && sim.ngridSolver()->pairListOn()) {
+    const PairListCounters l = sim.ngridSolver()->pairListCounters();
+    const double cand = sumOverRanks(sim.comm(), double(l.candidates));
+    const double bytes = sumOverRanks(sim.comm(), double(l.bytes));
+    const double skin = sim.gridSearch().listSkin, support = sim.params().h, n = double(sim.particles());
+    j["pair_list"] = {{"skin", skin},
+                      {"reach_m", support * (1.0 + skin)},
+                      {"builds", l.builds},
+                      {"interactions", l.interactions},
+                      {"interactions_per_build", l.builds ? double(l.interactions) / double(l.builds) : 0.0},
+                      {"candidates_per_particle", cand / n},
+                      {"bytes_per_particle", bytes / n},
+                      {"largest_displacement_m", l.largestDisplacement},
+                      {"allowed_displacement_m", 0.5 * skin * support},
+                      {"note", "the exact grid's buffered pair list (grid.list_skin): built after a sort with every "
+                               "candidate closer than the support times (1 + skin), rebuilt before any particle has "
+                               "moved half the skin since; candidates at the last build"}};
+  }
   if (!sim.comm().root()) return j;
   // What the search costs on the final state, counted on the host (the same build as the step's).
   cpu::ExactSearch x;

@@ -1066,7 +1066,8 @@ TEST(Checkpoint, ARestartedRunEqualsTheUninterruptedOneBitForBit) {
   Simulation a(scene, opt);
   for (int i = 0; i < 25; ++i) a.advance();
   io::CheckpointData d;
-  d.state = a.fetch();
+  d.state = a.fetchWithList();  // the exact grid's pair list travels as its reference positions
+  EXPECT_EQ(d.state.listRef.size(), d.state.size());
   d.step = a.step();
   d.time = a.time();
   d.verletStep = a.point().verletStep;

@@ -7,6 +7,7 @@ add_library(ngrid_cuda STATIC
   wcsph_steps.cu
   uniform_search.cu
   exact_search.cu
+  pair_list.cu
   cuda_backend.cu)
 ngrid_floor_includes(ngrid_cuda kernels)
 set_target_properties(ngrid_cuda PROPERTIES

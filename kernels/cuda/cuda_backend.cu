@@ -8,6 +8,7 @@
 #include "cuda_backend.hpp"
 #include "device_support.cuh"
 #include "exact_search.cuh"
+#include "pair_list.cuh"
 #include "gather.cuh"
 #include "kernels/sort_keys.hpp"
 #include "sort_lines.cuh"
@@ -258,14 +259,37 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     DeviceScope on(dev_.index);
     p_ = p;
     exactOn_ = search.kind == NeighbourSearch::Grid;
+    search_ = search;
     if (exactOn_) exact_.setSpec(search.exact);
     else gather_.setStencil(search.stencil);
   }
 
   void prepareSearch() override {
-    if (!exactOn_) return;
+    if (!exactOn_ || listBuilt_) return;  // a built list stands for the search
     DeviceScope on(dev_.index);
     exact_.build(constView(stateA()), dims_, p_, stream_.get());
+  }
+
+  void buildPairList(int k0, int k1) override {
+    if (!exactOn_ || !(search_.listSkin > 0)) throw std::logic_error("CUDA backend: a pair list without grid.list_skin");
+    DeviceScope on(dev_.index);
+    checkLayers("buildPairList", k0, k1);
+    list_.build(constView(stateA()), dims_, exact_.sortedEntries(), exact_.binStarts(), search_.list, k0, k1, p_,
+                stream_.get());
+    listBuilt_ = true;
+  }
+  void expirePairList() override { listBuilt_ = false; }
+  bool pairListBuilt() const override { return listBuilt_; }
+  float pairListDisplacement2() override {
+    if (!listBuilt_) throw std::logic_error("CUDA backend: the displacement of a pair list not built");
+    DeviceScope on(dev_.index);
+    return list_.displacement2(constView(stateA()), p_, stream_.get());
+  }
+  PairListStats pairListStats() const override { return list_.stats(); }
+  std::vector<Vec4> pairListReference() override {
+    if (!listBuilt_) throw std::logic_error("CUDA backend: the reference of a pair list not built");
+    DeviceScope on(dev_.index);
+    return list_.reference(stream_.get());
   }
 
   void load(const HostState& s) override {
@@ -277,6 +301,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
                              std::to_string(s.dims.nz) + ", got " + std::to_string(n));
     reserveBuffers(n, false, "the neighbourhood grid state (buffers A and B)", ngridBytesPerCell(),
                    "the particle state");
+    listBuilt_ = false;
     dims_ = s.dims;
     loadBuffers(s, n);
   }
@@ -285,6 +310,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
 
   void sortLines(int axis, int k0, int k1) override {
     DeviceScope on(dev_.index);
+    listBuilt_ = false;  // the cells the list names move
     sorter_.sort(stateA(), dims_, axis, k0, k1, stream_.get());
   }
 
@@ -307,6 +333,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   void interact(int k0, int k1) override {
     DeviceScope on(dev_.index);
     checkLayers("interact", k0, k1);
+    if (listBuilt_) return list_.interact(a_.cview(), b_.posp.get(), dims_, k0, k1, p_, maxima_.get(), stream_.get());
     if (exactOn_) return exact_.interact(a_.cview(), b_.posp.get(), dims_, k0, k1, p_, maxima_.get(), stream_.get());
     gather_.interact(a_.cview(), b_.posp.get(), dims_, k0, k1, p_, maxima_.get(), stream_.get());
   }
@@ -411,7 +438,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   }
 
   std::size_t deviceBytes() const override {
-    return a_.bytes() + b_.bytes() + sorter_.scratchBytes() + (exactOn_ ? exact_.deviceBytes() : gather_.deviceBytes()) +
+    return a_.bytes() + b_.bytes() + sorter_.scratchBytes() + (exactOn_ ? exact_.deviceBytes() + list_.deviceBytes() : gather_.deviceBytes()) +
            baseBytes() + order_.bytes();
   }
 
@@ -432,6 +459,9 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   GridGather gather_;
   ExactGather exact_;
   bool exactOn_ = false;
+  GridSearch search_;
+  PairListGpu list_;
+  bool listBuilt_ = false;
   DeviceArray<float> extents_;
   SphParams p_{};
   GridDims dims_;

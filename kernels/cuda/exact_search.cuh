@@ -37,6 +37,8 @@ class ExactGather {
               int call, cudaStream_t st);
   std::size_t deviceBytes() const;
   std::size_t entries() const { return entries_; }
+  const SearchEntry* sortedEntries() const { return sorted_.get(); }  // of the last build
+  const std::uint32_t* binStarts() const { return binStart_.get(); }
   std::string describe() const {
     if (!tiled_) return "exact grid, direct";
     return variant_ == Variant::Block ? (flat_ ? "exact grid, EXPERIMENTAL flat warp queues 16/32, 8x4 warps"

@@ -1,0 +1,161 @@
+#include <cub/device/device_scan.cuh>
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "kernels/wcsph_cell.hpp"
+#include "pair_list.cuh"
+#include "wcsph_steps.cuh"
+
+namespace ngrid::cuda {
+namespace {
+
+constexpr unsigned kThreads = 128;  // a multiple of 32: a warp is one group of the list
+constexpr unsigned kFull = 0xffffffffu;
+
+// Each cell's count, each group's slots (32 times its longest list) and the total.
+__global__ void countCandidates(ConstStateView s, std::size_t first, std::size_t cells, std::size_t groups,
+                                ExactSearchSpec spec,
+                                const SearchEntry* entries, const std::uint32_t* binStart, SphParams p,
+                                std::uint32_t* count, std::uint64_t* groupSlots, unsigned long long* total) {
+  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  std::uint32_t n = 0;
+  if (i < cells) {
+    n = forEachListCandidate(s, first + i, spec, entries, binStart, p, [](std::size_t) {});
+    count[i] = n;
+  }
+  const unsigned widest = __reduce_max_sync(kFull, n);
+  const unsigned sum = __reduce_add_sync(kFull, n);
+  if ((threadIdx.x & 31u) == 0 && i / kListGroup < groups) {
+    groupSlots[i / kListGroup] = std::uint64_t(widest) * kListGroup;
+    atomicAdd(total, (unsigned long long)sum);
+  }
+}
+
+__global__ void fillCandidates(ConstStateView s, PairListView l, std::size_t cells, ExactSearchSpec spec,
+                               const SearchEntry* entries, const std::uint32_t* binStart, SphParams p,
+                               std::uint32_t* slots, Vec4* ref, BadFlags* bad) {
+  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  if (i >= cells) return;
+  const std::size_t c = l.first + i;
+  ref[i] = listReference(s, c, p);
+  std::uint64_t slot = listSlot(l, c, 0);
+  const std::uint32_t n = forEachListCandidate(s, c, spec, entries, binStart, p, [&](std::size_t j) {
+    slots[slot] = std::uint32_t(j);
+    slot += kListGroup;
+  });
+  if (n != l.count[i]) markBad(bad, 1, (long long)c);
+}
+
+__global__ void interactListed(ConstStateView src, Vec4* res, PairListView l, std::size_t c0, std::size_t c1,
+                               SphParams p, unsigned* maxima) {
+  __shared__ float scratch[kMaximaScratchFloats];
+  const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  StepMaxima m;
+  if (c < c1) interactionCell(src, res, c, p, m, ListNeighbours{l, c});
+  blockMaxima(m, scratch, maxima);
+}
+
+__global__ void maxDisplacement(ConstStateView s, std::size_t first, std::size_t cells, const Vec4* ref, SphParams p,
+                                unsigned* worst) {
+  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  const float d2 = i < cells ? listDisplacement2(s, first + i, ref[i], p) : 0.0f;
+  // Non-negative floats order as their bits do.
+  const unsigned w = __reduce_max_sync(kFull, __float_as_uint(d2));
+  if ((threadIdx.x & 31u) == 0) atomicMax(worst, w);
+}
+
+}  // namespace
+
+void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries, const std::uint32_t* binStart,
+                        const ExactSearchSpec& listSpec, int k0, int k1, const SphParams& p, cudaStream_t st) {
+  const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
+  first_ = layer * std::size_t(k0);
+  cells_ = layer * std::size_t(k1 - k0);
+  const std::size_t groups = (cells_ + kListGroup - 1) / kListGroup;
+  if (count_.size() < cells_ + kListGroup) {
+    count_.allocate(cells_ + kListGroup, "pair list: counts");
+    ref_.allocate(cells_ + kListGroup, "pair list: reference positions");
+  }
+  if (start_.size() < groups + 2) {
+    start_.allocate(groups + 2, "pair list: group starts");
+    widths_.allocate(groups + 2, "pair list: group slots");
+    std::size_t bytes = 0;
+    NGRID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, bytes, widths_.get(), start_.get(), int(groups + 1)));
+    scanTemp_.allocate(std::max<std::size_t>(bytes, 1), "pair list: scan scratch");
+  }
+  if (!total_.size()) {
+    total_.allocate(1, "pair list: total");
+    worst_.allocate(1, "pair list: displacement");
+    bad_.allocate(1, "pair list: check");
+  }
+  NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
+  NGRID_CUDA_CHECK(cudaMemsetAsync(widths_.get(), 0, (groups + 1) * sizeof(std::uint64_t), st));
+  const unsigned blocks = blocksFor(groups * kListGroup, kThreads);
+  if (groups) {
+    countCandidates<<<blocks, kThreads, 0, st>>>(s, first_, cells_, groups, listSpec, entries, binStart, p, count_.get(),
+                                                 widths_.get(), total_.get());
+    NGRID_CUDA_CHECK_LAUNCH("countCandidates (pair list)");
+  }
+  // The groups' starts, and at [groups] the slots in all.
+  std::size_t bytes = scanTemp_.size();
+  NGRID_CUDA_CHECK(
+      cub::DeviceScan::ExclusiveSum(scanTemp_.get(), bytes, widths_.get(), start_.get(), int(groups + 1), st));
+  std::uint64_t slots = 0;
+  unsigned long long total = 0;
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&slots, start_.get() + groups, sizeof slots, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  candidates_ = (long long)total;
+  if (slots_.size() < slots) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
+  resetBadFlags(bad_.get(), st);
+  if (cells_) {
+    fillCandidates<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, view(), cells_, listSpec, entries, binStart,
+                                                                     p, slots_.get(), ref_.get(), bad_.get());
+    NGRID_CUDA_CHECK_LAUNCH("fillCandidates (pair list)");
+  }
+  const long long wrong = readBadCell(bad_.get(), st);
+  if (wrong >= 0)
+    throw std::logic_error("CUDA pair list: cell " + std::to_string(wrong) + " found other candidates than it counted");
+}
+
+void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const SphParams& p,
+                           unsigned* maxima, cudaStream_t st) {
+  const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
+  const std::size_t c0 = layer * std::size_t(k0), c1 = layer * std::size_t(k1);
+  if (c0 < first_ || c1 > first_ + cells_)
+    throw std::logic_error("CUDA pair list: layers [" + std::to_string(k0) + ", " + std::to_string(k1) +
+                           ") lie outside the cells listed");
+  if (c1 <= c0) return;
+  interactListed<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, view(), c0, c1, p, maxima);
+  NGRID_CUDA_CHECK_LAUNCH("interactListed (pair list)");
+}
+
+float PairListGpu::displacement2(ConstStateView s, const SphParams& p, cudaStream_t st) {
+  NGRID_CUDA_CHECK(cudaMemsetAsync(worst_.get(), 0, sizeof(unsigned), st));
+  if (cells_) {
+    maxDisplacement<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, first_, cells_, ref_.get(), p, worst_.get());
+    NGRID_CUDA_CHECK_LAUNCH("maxDisplacement (pair list)");
+  }
+  unsigned bits = 0;
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&bits, worst_.get(), sizeof bits, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  float d2;
+  std::memcpy(&d2, &bits, sizeof d2);
+  return d2;
+}
+
+std::vector<Vec4> PairListGpu::reference(cudaStream_t st) const {
+  std::vector<Vec4> out(cells_);
+  if (cells_) NGRID_CUDA_CHECK(cudaMemcpyAsync(out.data(), ref_.get(), cells_ * sizeof(Vec4), cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  return out;
+}
+
+std::size_t PairListGpu::deviceBytes() const {
+  return start_.bytes() + widths_.bytes() + count_.bytes() + slots_.bytes() + ref_.bytes() + total_.bytes() + worst_.bytes() + bad_.bytes() +
+         scanTemp_.bytes();
+}
+
+}  // namespace ngrid::cuda

@@ -1,0 +1,48 @@
+// The exact grid's pair list on the GPU (kernels/pair_list.hpp): built from the step's search
+// (ExactGather's entries and bins) by a count, a scan over the groups of 32 cells and a fill; the
+// interaction a thread per cell walking its list (warps read their 32 lists' slots coalesced), in
+// the search's order at the build, as on the CPU (kernels/cpu_pair_list.cpp). Included by .cu files.
+#pragma once
+#include <cuda_runtime.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "device_support.cuh"
+#include "kernels/pair_list.hpp"
+
+namespace ngrid::cuda {
+
+class PairListGpu {
+ public:
+  // The list of the cells of layers [k0, k1) of s, from the search (entries, bins) built on it,
+  // queried with listSpec; two synchronisations (the total, for the allocation).
+  void build(ConstStateView s, GridDims g, const SearchEntry* entries, const std::uint32_t* binStart,
+             const ExactSearchSpec& listSpec, int k0, int k1, const SphParams& p, cudaStream_t st);
+  // WCSPH: the interaction of the cells of layers [k0, k1) (within the list's) into res.
+  void interact(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const SphParams& p, unsigned* maxima,
+                cudaStream_t st);
+  // The largest squared displacement of a real particle of the listed cells since the build; syncs.
+  float displacement2(ConstStateView s, const SphParams& p, cudaStream_t st);
+  PairListStats stats() const { return {candidates_, deviceBytes()}; }
+  std::vector<Vec4> reference(cudaStream_t st) const;  // each listed cell's position at the build; syncs
+  std::size_t deviceBytes() const;
+
+ private:
+  PairListView view() const { return {first_, start_.get(), count_.get(), slots_.get()}; }
+
+  std::size_t first_ = 0, cells_ = 0;
+  long long candidates_ = 0;
+  DeviceArray<std::uint64_t> start_;       // per group, the total at [groups]
+  DeviceArray<std::uint64_t> widths_;      // per group, 32 times its longest list
+  DeviceArray<std::uint32_t> count_;       // per cell
+  DeviceArray<std::uint32_t> slots_;       // the candidates
+  DeviceArray<Vec4> ref_;                  // per cell, its position at the build
+  DeviceArray<unsigned long long> total_;  // the build's candidates
+  DeviceArray<unsigned> worst_;            // the displacement's maximum (float bits)
+  DeviceArray<BadFlags> bad_;              // a cell whose fill found other candidates than its count
+  DeviceArray<unsigned char> scanTemp_;
+};
+
+}  // namespace ngrid::cuda

@@ -1,0 +1,116 @@
+// The exact grid's buffered pair list (grid.list_skin > 0), shared by the CPU loops and the CUDA
+// kernels: each particle's candidates closer than the support times (1 + skin), found by the exact
+// search (kernels/exact_search.hpp) in its order, kept for the steps that follow.
+//
+// Why it stays exact (Verlet 1967's neighbour list with a buffer; GROMACS' nbnxm calls the listed
+// radius rlist): a pair closer than the support now was closer than support + d_a + d_b when the
+// list was built, d the particles' displacements since. So while no particle has moved more than
+// skin * support / 2, the list holds every pair the interaction must evaluate; the pair terms keep
+// only those within the support, with their own test. The solver checks the largest displacement
+// before every interaction (pairListHolds) and builds the list anew, after a sort, when it fails.
+// Between builds the grid is not sorted: a particle keeps its cell, so a cell index names the same
+// particle at every step of the list's life.
+//
+// Layout, the same on both backends: the list covers the cells [first, first + cells) (the owned
+// layers); they are taken in groups of 32 consecutive cells, and candidate k of cell c, i = c - first,
+// lies at start[i / 32] + 32 k + i % 32 (a warp's 32 threads read 32 consecutive words). A group
+// holds 32 times its longest list; count[i] says how many of its slots cell c uses.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "exact_search.hpp"
+#include "hd.hpp"
+#include "particle_state.hpp"
+#include "sph_params.hpp"
+#include "wcsph_math.hpp"
+
+namespace ngrid {
+
+constexpr int kListGroup = 32;
+
+// What the last build of a list made: its candidates and the bytes the list holds.
+struct PairListStats {
+  long long candidates = 0;
+  std::size_t bytes = 0;
+};
+
+// Whether a list built with skin `skin` (a fraction of the support) still holds every pair within
+// the support after the particles moved at most sqrt(maxDisplacement2) since: 2 d < skin support,
+// less a thousandth for the rounding of the displacements and of the list's own test.
+NGRID_HD bool pairListHolds(float maxDisplacement2, float support, float skin) {
+  const float half = 0.5f * skin * support * (1.0f - 1e-3f);
+  return maxDisplacement2 < half * half;
+}
+
+struct PairListView {
+  std::size_t first = 0;             // the list's first cell
+  const std::uint64_t* start = nullptr;  // per group
+  const std::uint32_t* count = nullptr;  // per cell
+  const std::uint32_t* cells = nullptr;  // the candidates
+};
+
+NGRID_HD std::uint64_t listSlot(const PairListView& l, std::size_t c, std::uint32_t k) {
+  const std::size_t i = c - l.first;
+  return l.start[i / kListGroup] + std::uint64_t(kListGroup) * k + std::uint64_t(i % kListGroup);
+}
+
+// The candidates of cell c (the neighbours functor of the shared cell updates, kernels/wcsph_cell.hpp).
+struct ListNeighbours {
+  PairListView l;
+  std::size_t c;
+  template <class Visit>
+  NGRID_HD void operator()(const Vec4&, Visit&& visit) const {
+    const std::uint32_t n = l.count[c - l.first];
+    const std::uint64_t s = listSlot(l, c, 0);
+    for (std::uint32_t k = 0; k < n; ++k) visit(std::size_t(l.cells[s + std::uint64_t(kListGroup) * k]));
+  }
+};
+
+// The candidates of the particle in cell c for the list, in the search's order: every cell the exact
+// search visits (fluid cells only for a boundary particle) closer than the list's reach, itself
+// excepted. listSpec: the search's bins, queried with the list's reach (src/search_choice.cpp).
+// Calls put(n) for each; returns how many.
+template <class Put>
+NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, const ExactSearchSpec& listSpec,
+                                            const SearchEntry* entries, const std::uint32_t* binStart,
+                                            const SphParams& p, Put&& put) {
+  const std::uint32_t id = s.id[c];
+  if (id >= p.nReal) return 0;
+  const Vec4 pa = s.posp[c];
+  std::uint32_t n = 0;
+  forEachExactNeighbour(listSpec, entries, binStart, pa, isBoundary(id, p), [&](std::size_t j) {
+    if (j == c) return;
+    const Vec4 pb = s.posp[j];
+    const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+    if (dx * dx + dy * dy + dz * dz < listSpec.reach2) {
+      put(j);
+      ++n;
+    }
+  });
+  return n;
+}
+
+// A cell's reference: its position at the build, and in .w whether it held a particle in the run
+// then (1) or not (0: a filler, a void cell, an excluded particle).
+NGRID_HD Vec4 listReference(ConstStateView s, std::size_t c, const SphParams& p) {
+  const Vec4 q = s.posp[c];
+  return {q.x, q.y, q.z, s.id[c] < p.nReal ? 1.0f : 0.0f};
+}
+
+// What listDisplacement2 returns for a particle excluded since the build (kernels/excluded.hpp):
+// more than any skin allows, so that the list is built anew without it (and a restart, which finds
+// it excluded, does the same).
+constexpr float kExcludedSinceBuild = 1.0e30f;
+
+// The squared displacement of the particle in cell c since the list's reference position of it;
+// 0 for a cell without a real particle (fillers, void cells, excluded particles, which stay put),
+// kExcludedSinceBuild for one excluded since the build.
+NGRID_HD float listDisplacement2(ConstStateView s, std::size_t c, const Vec4& ref, const SphParams& p) {
+  if (s.id[c] >= p.nReal) return ref.w != 0.0f ? kExcludedSinceBuild : 0.0f;
+  const Vec4 q = s.posp[c];
+  const float dx = q.x - ref.x, dy = q.y - ref.y, dz = q.z - ref.z;
+  return dx * dx + dy * dy + dz * dz;
+}
+
+}  // namespace ngrid
