@@ -307,8 +307,8 @@ bool NgridSolver::searchRenews() {
   if (!pairListOn() || !b_->pairListBuilt()) return true;
   if (!expiryKnown_) {
     const double d2 = maxOverRanks(comm_, double(b_->pairListDisplacement2()));
-    if (d2 < double(kExcludedSinceBuild)) list_.largestDisplacement = std::max(list_.largestDisplacement, std::sqrt(d2));
     listExpired_ = !pairListHolds(float(d2), support_, search_.listSkin);
+    if (!listExpired_) list_.largestDisplacement = std::max(list_.largestDisplacement, std::sqrt(d2));
     expiryKnown_ = true;
   }
   return listExpired_;

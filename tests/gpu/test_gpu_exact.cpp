@@ -18,6 +18,7 @@
 
 #include "gpu_test_util.hpp"
 #include "src/scene.hpp"
+#include "src/ngrid_solver.hpp"
 #include "src/simulation.hpp"
 
 namespace ngrid::gputest {
@@ -80,27 +81,39 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
   const int N = 45;
   const std::vector<int> kept = {1, 2, 20, 39, 40, 41, N};
   for (bool dsph : {false, true})
-    for (const char* extent : {"grid.brick_extent=[10, 3, 4]", "grid.brick_extent=[0, 0, 0]"}) {
-      SCOPED_TRACE(std::string(dsph ? "DualSPHysics' dam break" : "the default dam break") + ", " + extent);
-      Simulation cpu = gridSim("cpu", dsph, {extent});
-      const HostState start = jittered(cpu);
-      const Trace c = runSteps(cpu, start, N, kept);
-      ASSERT_EQ(cpu.timeSteps().eulerSteps, 1);
-      ASSERT_LT(cpu.timeSteps().min, cpu.timeSteps().max);
-      // gpu.gather, and the exact grid's kernel for "tiled" (the flattened queues too).
-      const std::vector<std::vector<std::string>> kernels = {
-          {"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.exact_kernel=flat"}, {"gpu.gather=tiled1"},
-          {"gpu.gather=tiled4"}, {"gpu.gather=direct"}};
-      for (const auto& sets : kernels) {
-        const std::string name = sets.size() > 1 ? sets[0] + ", " + sets[1] : sets[0];
-        SCOPED_TRACE(name);
-        std::vector<std::string> all = {extent};
-        all.insert(all.end(), sets.begin(), sets.end());
-        Simulation gpu = gridSim("cuda", dsph, all);
-        std::printf("[exact grid, %s, %s] %s\n", dsph ? "dsph" : "default", name.c_str(), gpu.solver().device().c_str());
-        expectSameRun(c, runSteps(gpu, start, N, kept));
+    for (const char* extent : {"grid.brick_extent=[10, 3, 4]", "grid.brick_extent=[0, 0, 0]"})
+      for (bool list : {true, false}) {
+        SCOPED_TRACE(std::string(dsph ? "DualSPHysics' dam break" : "the default dam break") + ", " + extent +
+                     (list ? ", the pair list (grid.list_skin, the default)" : ", grid.list_skin = 0"));
+        std::vector<std::string> base = {extent};
+        if (!list) base.push_back("grid.list_skin=0");
+        Simulation cpu = gridSim("cpu", dsph, base);
+        const HostState start = jittered(cpu);
+        const Trace c = runSteps(cpu, start, N, kept);
+        ASSERT_EQ(cpu.timeSteps().eulerSteps, 1);
+        ASSERT_LT(cpu.timeSteps().min, cpu.timeSteps().max);
+        if (list) {
+          // The list was walked between builds, and built anew during the run.
+          const PairListCounters l = cpu.ngridSolver()->pairListCounters();
+          ASSERT_GT(l.interactions, l.builds);
+          ASSERT_GE(l.builds, 2);
+        }
+        // Without the list: gpu.gather, and the exact grid's kernel for "tiled" (the flattened queues too).
+        std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"}};
+        if (!list)
+          kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.exact_kernel=flat"}, {"gpu.gather=tiled1"},
+                     {"gpu.gather=tiled4"}, {"gpu.gather=direct"}};
+        for (const auto& sets : kernels) {
+          const std::string name = sets.size() > 1 ? sets[0] + ", " + sets[1] : sets[0];
+          SCOPED_TRACE(name);
+          std::vector<std::string> all = base;
+          all.insert(all.end(), sets.begin(), sets.end());
+          Simulation gpu = gridSim("cuda", dsph, all);
+          std::printf("[exact grid, %s, %s%s] %s\n", dsph ? "dsph" : "default", list ? "pair list, " : "", name.c_str(),
+                      gpu.solver().device().c_str());
+          expectSameRun(c, runSteps(gpu, start, N, kept));
+        }
       }
-    }
 }
 
 TEST_F(GpuTest, ReproducibleExactGridMuellerEqualsCpu) {
@@ -147,13 +160,25 @@ TEST_F(GpuTest, FastBuildExactGridOneStepWithinTolerance) {
 }
 
 // Memory: the state, its Verlet memory and results, the sort scratch and the search's arrays, per
-// real particle, on DualSPHysics' dam break (the race's case; issue: at most 120 bytes).
+// real particle, on DualSPHysics' dam break (the race's case; issue: at most 120 bytes without the
+// pair list). The pair list adds its candidates (4 bytes each, a group of 32 lists padded to its
+// longest: at most twice the candidates here), the counts and the reference positions (20 bytes a
+// cell), and room to grow (1/8).
 TEST_F(GpuTest, ExactGridBytesPerParticle) {
-  Simulation gpu = gridSim("cuda", true, {"physics.spacing=0.01"});
-  for (int step = 0; step < 3; ++step) gpu.advance();
-  std::printf("[exact grid] %u particles in %zu cells, %zu bytes per particle\n", gpu.particles(), gpu.dims().cells(),
-              gpu.bytesPerParticle());
-  EXPECT_LE(gpu.bytesPerParticle(), 120u);
+  Simulation search = gridSim("cuda", true, {"physics.spacing=0.01", "grid.list_skin=0"});
+  for (int step = 0; step < 3; ++step) search.advance();
+  std::printf("[exact grid, no list] %u particles in %zu cells, %zu bytes per particle\n", search.particles(),
+              search.dims().cells(), search.bytesPerParticle());
+  EXPECT_LE(search.bytesPerParticle(), 120u);
+  Simulation listed = gridSim("cuda", true, {"physics.spacing=0.01"});
+  for (int step = 0; step < 3; ++step) listed.advance();
+  const PairListCounters l = listed.ngridSolver()->pairListCounters();
+  const double perParticle = double(l.candidates) / double(listed.particles());
+  const double cellsPerParticle = double(listed.dims().cells()) / double(listed.particles());
+  std::printf("[exact grid, pair list] %.1f candidates per particle, %zu bytes per particle\n", perParticle,
+              listed.bytesPerParticle());
+  EXPECT_LE(double(listed.bytesPerParticle()), 120.0 + 4.0 * 2.0 * perParticle + 1024.0 / 32 +
+                                                   40.0 * cellsPerParticle);  // padding under 2x
 }
 
 }  // namespace

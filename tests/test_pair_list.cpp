@@ -1,0 +1,202 @@
+// The exact grid's buffered pair list (grid.list_skin, kernels/pair_list.hpp): built from the exact
+// search with a skin, walked for the steps that follow, built anew before any particle has moved
+// half the skin. At every step of adversarial runs where the list is walked, the pairs it gives
+// equal a brute-force search's; a list kept past its rule loses pairs (so the rule is what keeps it
+// exact); a list built at every step gives the per-step search's state bit for bit.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#include "kernels/cpu_pair_list.hpp"
+#include "kernels/wcsph_math.hpp"
+#include "src/ngrid_solver.hpp"
+#include "src/simulation.hpp"
+#include "test_state.hpp"
+
+namespace ngrid {
+namespace {
+
+using Pairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+
+Pairs brutePairs(const HostState& s, const SphParams& p) {
+  std::vector<std::size_t> real;
+  for (std::size_t c = 0; c < s.size(); ++c)
+    if (s.id[c] < p.nReal) real.push_back(c);
+  Pairs out;
+  for (std::size_t a : real)
+    for (std::size_t b : real)
+      if (pairTermsCount(s.posp[a], s.id[a], s.posp[b], s.id[b], p)) out.push_back({s.id[a], s.id[b]});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string tank(const std::string& extra) {
+  std::ostringstream t;
+  t << "name = \"pair_list\"\n[box]\nmin = [0.0, 0.0, 0.0]\nmax = [0.3, 0.12, 0.25]\n"
+    << "[physics]\nspacing = 0.015\n[run]\nend_time = 1.0\noutput_interval = 0.0\ncheckpoint_interval = 0.0\n"
+    << "final_checkpoint = false\n[output]\nformat = \"none\"\n"
+    << extra;
+  return t.str();
+}
+
+struct Walked {
+  long walked = 0;  // steps whose interaction walked a list built before
+  PairListCounters counters;
+  double allowed = 0;  // m: half the skin
+};
+
+// Runs the scene on the exact grid with its pair list; after every step at which the next
+// interaction will walk the list as it stands, its pairs must be the brute force's.
+Walked checkEveryStep(const std::string& toml, int steps, const std::vector<std::string>& sets = {}) {
+  const Scene sc = parseScene(toml, "<pair list test>", sets);
+  SimulationOptions opt;
+  opt.backend = "cpu";
+  Simulation sim(sc, opt);
+  NgridSolver* solver = sim.ngridSolver();
+  EXPECT_NE(solver, nullptr);
+  EXPECT_TRUE(solver && solver->pairListOn());
+  Walked r;
+  if (!solver) return r;
+  for (int n = 1; n <= steps; ++n) {
+    sim.advance();
+    if (solver->searchRenews()) continue;
+    ++r.walked;
+    Pairs listed = solver->listedPairs();
+    std::sort(listed.begin(), listed.end());
+    const Pairs brute = brutePairs(sim.fetch(), sim.params());
+    EXPECT_EQ(listed.size(), brute.size()) << "step " << n;
+    EXPECT_TRUE(listed == brute) << "the pair list's pairs differ from the brute force's after step " << n;
+    if (listed != brute) break;
+  }
+  r.counters = solver->pairListCounters();
+  r.allowed = 0.5 * double(sim.gridSearch().listSkin) * double(sim.params().h);
+  return r;
+}
+
+// One layer of wall particles between the fluid and the void outside the tank.
+TEST(PairList, OneLayerWallBetweenFluidAndVoid) {
+  const Walked r = checkEveryStep(tank("[boundary]\nlayers = 1\nallow_thin = true\n"
+                                       "[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.12, 0.12, 0.15]\n"),
+                                  60);
+  EXPECT_GT(r.walked, 50);  // the first list lasts: the column barely moves in 60 steps
+  EXPECT_GE(r.counters.builds, 1);
+}
+
+// A block thrown at a wall at 4 m/s: the list is built anew every few steps, and holds every pair.
+TEST(PairList, Splash) {
+  const Walked r = checkEveryStep(tank("[[fluid]]\nmin = [0.12, 0.0, 0.06]\nmax = [0.24, 0.12, 0.15]\n"
+                                       "velocity = [4.0, 0.0, 2.0]\n"),
+                                  60);
+  EXPECT_GT(r.walked, 10);
+  EXPECT_GE(r.counters.builds, 5);
+  EXPECT_GT(r.counters.largestDisplacement, 0.5 * r.allowed);  // lists lived until near their rule
+  EXPECT_LE(r.counters.largestDisplacement, r.allowed);
+}
+
+// A jet through a gap of two spacings between two solid blocks, with a wide skin.
+TEST(PairList, JetThroughANarrowGapWithAWideSkin) {
+  const Walked r = checkEveryStep(tank("[[fluid]]\nmin = [0.0, 0.03, 0.06]\nmax = [0.06, 0.09, 0.12]\n"
+                                       "velocity = [3.0, 0.0, 0.0]\n"
+                                       "[[solid]]\nmin = [0.1, 0.0, 0.0]\nmax = [0.13, 0.045, 0.25]\n"
+                                       "[[solid]]\nmin = [0.1, 0.075, 0.0]\nmax = [0.13, 0.12, 0.25]\n"),
+                                  60, {"grid.list_skin=0.4"});
+  EXPECT_GT(r.walked, 30);
+  EXPECT_GE(r.counters.builds, 2);
+}
+
+// The rule is what keeps the list exact: a list kept after a particle has moved more than half the
+// skin toward a particle beyond the list's reach misses that pair, and the rule says to rebuild.
+TEST(PairList, AListKeptPastItsRuleMissesPairs) {
+  const Scene sc = parseScene(tank("[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.12, 0.12, 0.15]\n"), "<stale list>", {});
+  SimulationOptions opt;
+  opt.backend = "cpu";
+  Simulation sim(sc, opt);
+  HostState s = sim.fetch();
+  const SphParams& p = sim.params();
+  cpu::ExactSearch x;
+  x.spec = sim.gridSearch().exact;
+  cpu::buildExactSearch(s.cview(), s.dims, p, x);
+  cpu::PairList l;
+  cpu::buildPairList(s.cview(), s.dims, x, sim.gridSearch().list, 0, s.dims.nz, p, l);
+  Pairs fresh = cpu::listPairs(s.cview(), l, p);
+  std::sort(fresh.begin(), fresh.end());
+  ASSERT_TRUE(fresh == brutePairs(s, p));
+  EXPECT_TRUE(pairListHolds(cpu::listMaxDisplacement2(s.cview(), l, p), p.h, sim.gridSearch().listSkin));
+  // Two fluid particles beyond the list's reach, a little: a moves toward b until they are within
+  // the support.
+  const float reach = p.h * (1.0f + sim.gridSearch().listSkin);
+  std::size_t a = s.size(), b = s.size();
+  for (std::size_t i = 0; i < s.size() && a == s.size(); ++i)
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      if (s.id[i] >= p.nFluid || s.id[j] >= p.nFluid) continue;
+      const float dx = s.posp[j].x - s.posp[i].x, dy = s.posp[j].y - s.posp[i].y, dz = s.posp[j].z - s.posp[i].z;
+      const float r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (r > reach * 1.01f && r < reach * 1.2f) {
+        a = i;
+        b = j;
+        break;
+      }
+    }
+  ASSERT_LT(a, s.size()) << "no pair just beyond the list's reach";
+  const Vec4 pa = s.posp[a], pb = s.posp[b];
+  const float dx = pb.x - pa.x, dy = pb.y - pa.y, dz = pb.z - pa.z, r = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const float move = (r - 0.9f * p.h) / r;
+  s.posp[a] = {pa.x + move * dx, pa.y + move * dy, pa.z + move * dz, pa.w};
+  EXPECT_FALSE(pairListHolds(cpu::listMaxDisplacement2(s.cview(), l, p), p.h, sim.gridSearch().listSkin));
+  Pairs stale = cpu::listPairs(s.cview(), l, p);
+  std::sort(stale.begin(), stale.end());
+  const Pairs brute = brutePairs(s, p);
+  const std::pair<std::uint32_t, std::uint32_t> ab{s.id[a], s.id[b]};
+  EXPECT_TRUE(std::binary_search(brute.begin(), brute.end(), ab));
+  EXPECT_FALSE(std::binary_search(stale.begin(), stale.end(), ab));
+  EXPECT_FALSE(stale == brute);
+}
+
+// A particle excluded since the build (physics.density_out_min / _max) makes the list fail its rule,
+// so that it is built anew without it (as a restart, which finds it excluded, builds it).
+TEST(PairList, AParticleExcludedSinceTheBuildRenewsTheList) {
+  const Scene sc = parseScene(tank("[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.12, 0.12, 0.15]\n"), "<excluded>", {});
+  SimulationOptions opt;
+  opt.backend = "cpu";
+  Simulation sim(sc, opt);
+  HostState s = sim.fetch();
+  const SphParams& p = sim.params();
+  cpu::ExactSearch x;
+  x.spec = sim.gridSearch().exact;
+  cpu::buildExactSearch(s.cview(), s.dims, p, x);
+  cpu::PairList l;
+  cpu::buildPairList(s.cview(), s.dims, x, sim.gridSearch().list, 0, s.dims.nz, p, l);
+  EXPECT_EQ(cpu::listMaxDisplacement2(s.cview(), l, p), 0.0f);
+  std::size_t c = 0;
+  while (s.id[c] >= p.nFluid) ++c;
+  s.id[c] |= kExcludedBit;
+  EXPECT_EQ(cpu::listMaxDisplacement2(s.cview(), l, p), kExcludedSinceBuild);
+  EXPECT_FALSE(pairListHolds(kExcludedSinceBuild, p.h, sim.gridSearch().listSkin));
+}
+
+// A list built at every step (a skin no step's motion stays within) gives the state of the search
+// at every step (grid.list_skin = 0) bit for bit: the same pairs, summed in the same order.
+TEST(PairList, BuiltEveryStepItEqualsTheSearchBitForBit) {
+  const std::string toml = tank("[[fluid]]\nmin = [0.12, 0.0, 0.06]\nmax = [0.24, 0.12, 0.15]\nvelocity = [4.0, 0.0, 2.0]\n");
+  SimulationOptions opt;
+  opt.backend = "cpu";
+  Simulation listed(parseScene(toml, "<listed>", {"grid.list_skin=1e-6"}), opt);
+  Simulation searched(parseScene(toml, "<searched>", {"grid.list_skin=0"}), opt);
+  ASSERT_TRUE(listed.ngridSolver()->pairListOn());
+  ASSERT_FALSE(searched.ngridSolver()->pairListOn());
+  for (int n = 0; n < 30; ++n) {
+    listed.advance();
+    searched.advance();
+  }
+  const PairListCounters c = listed.ngridSolver()->pairListCounters();
+  EXPECT_EQ(c.builds, 30);
+  EXPECT_EQ(c.interactions, 30);
+  EXPECT_TRUE(test::sameState(listed.fetch(), searched.fetch()));
+}
+
+}  // namespace
+}  // namespace ngrid
