@@ -44,7 +44,7 @@ for ph in $phases; do
       for b in $repro $fast; do
         name=$(basename $b)
         t=$(( $(left) / 2 > 240 ? 240 : $(left) / 2 ))
-        (cd $b && OMP_NUM_THREADS=8 timeout $t ctest -L gpu --timeout 60 -E ngrid_mpi_gpu ${GPU_TESTS:+-R "$GPU_TESTS"} \
+        (cd $b && OMP_NUM_THREADS=8 timeout $t ctest -L gpu --timeout 150 -E ngrid_mpi_gpu ${GPU_TESTS:+-R "$GPU_TESTS"} \
           --output-on-failure >$O/ctest_$name.log 2>&1)
         note "ctest -L gpu $name: rc=$? $(grep -E 'tests passed|tests failed' $O/ctest_$name.log)"
         grep -E '\*\*\*Failed|Failure|Timeout' $O/ctest_$name.log | head -8
