@@ -69,9 +69,19 @@ void RunCheckpoints::restart(const std::string& path, bool quiet) {
   expect.verletMemory = sim_.wcsph() ? 1 : 0;
   expect.integrator = sim_.integrator();
   const io::CheckpointData r = io::readCheckpoint(path, comm, 0, comm.root() ? io::kRestOfGrid : 0, expect);
-  if (comm.root() && r.scene != scene_.sourceText)
-    std::fprintf(stderr, "[ngrid] warning: %s was written for another scene text; continuing with this one\n",
-                 path.c_str());
+  if (comm.root() && r.scene != scene_.sourceText) {
+    // A restart that only runs longer (--steps, run.end_time) is what restarts are for: no warning.
+    std::string keys;
+    int n = 0;
+    for (const std::string& k : sceneKeysDiffering(r.scene, scene_.sourceText)) {
+      if (k == "run.steps" || k == "run.end_time") continue;
+      if (n++ < 8) keys += (keys.empty() ? "" : ", ") + k;
+    }
+    if (n > 8) keys += ", and " + std::to_string(n - 8) + " more";
+    if (n > 0)
+      std::fprintf(stderr, "[ngrid] warning: %s was written for another scene (it differs in %s); continuing with "
+                           "this one\n", path.c_str(), keys.c_str());
+  }
   sim_.restore(r, r.state);  // r is where the run stood (a RunPoint) and its state
   outputs_.continueSeries(r.step);
   cadence_.resumeAfter(r.time);

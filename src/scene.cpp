@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -90,6 +91,44 @@ Scene parseScene(const std::string& text, const std::string& origin, const std::
   const DerivedPhysics d = derivePhysics(s);  // validates dt, c0 and the viscosity against their bounds
   checkStepCount(s, d);
   return s;
+}
+
+namespace {
+
+// Every leaf of a TOML tree as "dotted.key" (arrays of tables indexed: fluid[1].min) -> its text.
+void flattenToml(const toml::node& n, const std::string& key, std::map<std::string, std::string>& out) {
+  if (const toml::table* t = n.as_table()) {
+    for (const auto& [k, v] : *t) flattenToml(v, key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()), out);
+    return;
+  }
+  if (const toml::array* a = n.as_array(); a && a->is_array_of_tables()) {
+    for (std::size_t i = 0; i < a->size(); ++i) flattenToml(*a->get(i), key + "[" + std::to_string(i) + "]", out);
+    return;
+  }
+  std::ostringstream os;
+  if (const toml::array* a = n.as_array()) os << *a;
+  else n.visit([&](const auto& v) { os << v; });
+  out[key] = os.str();
+}
+
+}  // namespace
+
+std::vector<std::string> sceneKeysDiffering(const std::string& a, const std::string& b) {
+  std::map<std::string, std::string> fa, fb;
+  try {
+    flattenToml(toml::parse(a), "", fa);
+    flattenToml(toml::parse(b), "", fb);
+  } catch (const std::exception&) {
+    return {"(a scene text that does not parse)"};
+  }
+  std::vector<std::string> out;
+  for (const auto& [k, v] : fa) {
+    const auto it = fb.find(k);
+    if (it == fb.end() || it->second != v) out.push_back(k);
+  }
+  for (const auto& [k, v] : fb)
+    if (!fa.count(k)) out.push_back(k);
+  return out;
 }
 
 Scene loadSceneFile(const std::string& path, const std::vector<std::string>& overrides) {

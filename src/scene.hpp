@@ -129,6 +129,9 @@ struct DerivedPhysics {
 // Parses TOML text (from `origin`, used in messages) and applies `key=value` overrides.
 Scene parseScene(const std::string& text, const std::string& origin, const std::vector<std::string>& overrides);
 Scene loadSceneFile(const std::string& path, const std::vector<std::string>& overrides);
+// The keys (dotted, arrays of tables indexed: "fluid[1].min") whose values differ between two scene
+// texts, or that one of them lacks; a text that does not parse gives one entry saying so.
+std::vector<std::string> sceneKeysDiffering(const std::string& a, const std::string& b);
 Scene defaultScene(const std::vector<std::string>& overrides = {});
 const char* defaultSceneText();
 

@@ -59,3 +59,24 @@ TEST(SceneFiles, FineDamBreakIsTheDefaultAtASmallerSpacing) {
   expectSameScene(def, fine);
   EXPECT_LT(fine.spacing, defaultScene().spacing);
 }
+
+namespace ngrid {
+namespace {
+
+// A restart names the keys its scene changes (src/run_checkpoints.cpp), so they are found exactly:
+// values that differ, keys one text lacks, arrays of tables by index; formatting does not count.
+TEST(SceneText, KeysDifferingBetweenTwoTexts) {
+  const std::string a = "name = \"a\"\n[physics]\nspacing = 0.02\n[run]\nsteps = 10\n[[fluid]]\nmin = [0, 0, 0]\n"
+                        "max = [1, 1, 1]\n[[fluid]]\nmin = [2, 0, 0]\nmax = [3, 1, 1]\n";
+  EXPECT_TRUE(sceneKeysDiffering(a, a).empty());
+  const std::string same = "name = \"a\"  # a comment\n\n[run]\nsteps = 10\n[physics]\nspacing = 0.020\n[[fluid]]\n"
+                           "min = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid]]\nmin = [2, 0, 0]\nmax = [3, 1, 1]\n";
+  EXPECT_TRUE(sceneKeysDiffering(a, same).empty());
+  const std::string b = "name = \"a\"\n[physics]\nspacing = 0.01\nalpha = 0.1\n[run]\nsteps = 10\n[[fluid]]\n"
+                        "min = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid]]\nmin = [2, 0, 0]\nmax = [3, 2, 1]\n";
+  EXPECT_EQ(sceneKeysDiffering(a, b), (std::vector<std::string>{"fluid[1].max", "physics.spacing", "physics.alpha"}));
+  EXPECT_EQ(sceneKeysDiffering(a, "name = ").size(), 1u);
+}
+
+}  // namespace
+}  // namespace ngrid
