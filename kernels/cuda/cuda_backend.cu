@@ -251,7 +251,10 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   ~CudaNgrid() override { cudaSetDevice(dev_.index); }
 
   std::string device() const override {
-    return dev_.describe(("ngrid: " + (exactOn_ ? exact_.describe() : gather_.describe())).c_str());
+    std::string what = exactOn_ ? exact_.describe() : gather_.describe();
+    if (exactOn_ && search_.listSkin > 0)
+      what = "exact grid, pair list (skin " + std::to_string(search_.listSkin).substr(0, 4) + "), a thread per cell";
+    return dev_.describe(("ngrid: " + what).c_str());
   }
 
   using NgridBackend::setParams;

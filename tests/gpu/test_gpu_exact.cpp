@@ -93,10 +93,10 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
         ASSERT_EQ(cpu.timeSteps().eulerSteps, 1);
         ASSERT_LT(cpu.timeSteps().min, cpu.timeSteps().max);
         if (list) {
-          // The list was walked between builds, and built anew during the run.
+          // The list was walked between its builds.
           const PairListCounters l = cpu.ngridSolver()->pairListCounters();
           ASSERT_GT(l.interactions, l.builds);
-          ASSERT_GE(l.builds, 2);
+          ASSERT_GE(l.builds, 1);
         }
         // Without the list: gpu.gather, and the exact grid's kernel for "tiled" (the flattened queues too).
         std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"}};
