@@ -88,10 +88,8 @@ class NgridBackend {
   // The exact grid's pair list (GridSearch::listSkin > 0, kernels/pair_list.hpp): built from this
   // step's search (after prepareSearch) for the cells of layers [k0, k1), their positions its
   // reference. While it is built, interact() walks it instead of searching and prepareSearch()
-  // builds nothing (but mDBC's search of the ghost nodes); load(), sortLines() and expirePairList()
-  // drop it.
+  // builds nothing (but mDBC's search of the ghost nodes); load() and sortLines() drop it.
   virtual void buildPairList(int, int) { unsupported("the exact grid's pair list (grid.list_skin)"); }
-  virtual void expirePairList() {}
   virtual bool pairListBuilt() const { return false; }
   // The largest squared displacement (m^2) of a real particle of the listed cells since the build.
   virtual float pairListDisplacement2() { unsupported("the exact grid's pair list (grid.list_skin)"); }

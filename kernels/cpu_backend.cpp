@@ -50,7 +50,6 @@ class CpuNgrid final : public NgridBackend {
     cpu::buildPairList(a_.cview(), a_.dims, exact_, search_.list, k0, k1, p_, list_);
     listBuilt_ = true;
   }
-  void expirePairList() override { listBuilt_ = false; }
   bool pairListBuilt() const override { return listBuilt_; }
   float pairListDisplacement2() override {
     if (!listBuilt_) throw std::logic_error("CPU backend: the displacement of a pair list not built");

@@ -314,11 +314,6 @@ bool NgridSolver::searchRenews() {
   return listExpired_;
 }
 
-void NgridSolver::renewSearch() {
-  b_->expirePairList();
-  expiryKnown_ = false;
-}
-
 PairListCounters NgridSolver::pairListCounters() const { return list_; }
 
 int NgridSolver::deepestHaloNeed() { return ngrid::deepestHaloNeed(layerExtents(), haloSupport()); }

@@ -87,10 +87,7 @@ class NgridSolver final : public Solver {
   // builds no cell changes hands, so the interaction is bit for bit the same on any rank count.
   bool pairListOn() const { return search_.kind == NeighbourSearch::Grid && search_.listSkin > 0; }
   // Whether the next interaction will sort and search anew (always without a list); collective.
-  // A change of layout (a re-cut of the slabs) keeps the run bit for bit the same only then.
   bool searchRenews();
-  // The next interaction builds the list anew (a checkpoint: a run restarted from it builds there).
-  void renewSearch();
   PairListCounters pairListCounters() const;
   // Diagnostics: the pairs the next interaction evaluates over the list, if it does not renew it.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> listedPairs() { return b_->listedPairs(); }

@@ -281,7 +281,6 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
                 stream_.get());
     listBuilt_ = true;
   }
-  void expirePairList() override { listBuilt_ = false; }
   bool pairListBuilt() const override { return listBuilt_; }
   float pairListDisplacement2() override {
     if (!listBuilt_) throw std::logic_error("CUDA backend: the displacement of a pair list not built");
