@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -13,31 +12,13 @@
 #include "kernels/wcsph_math.hpp"
 #include "src/simulation.hpp"
 #include "src/solver.hpp"
+#include "test_pairs.hpp"
 
 namespace ngrid {
 namespace {
 
-using Pairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
-
-bool counts(const Vec4& pa, std::uint32_t ida, const Vec4& pb, std::uint32_t idb, const SphParams& p) {
-  if (isFluid(ida, p) ? idb >= p.nReal : !isFluid(idb, p)) return false;
-  const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-  const float r2 = dx * dx + dy * dy + dz * dz;
-  return r2 < p.h2 && !(r2 < kMinPairDistance2);
-}
-
-// Every pair of real particles that the interaction must evaluate, by looking at all of them.
-Pairs brutePairs(const HostState& s, const SphParams& p) {
-  std::vector<std::size_t> real;
-  for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < p.nReal) real.push_back(c);
-  Pairs out;
-  for (std::size_t a : real)
-    for (std::size_t b : real)
-      if (counts(s.posp[a], s.id[a], s.posp[b], s.id[b], p)) out.push_back({s.id[a], s.id[b]});
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using test::brutePairs;
+using test::Pairs;
 
 // The pairs the exact grid evaluates on a state laid in its grid (what the step's search sees).
 Pairs gridPairs(const HostState& s, const Simulation& sim, std::size_t* split = nullptr) {
@@ -61,7 +42,7 @@ Pairs comparatorPairs(const HostState& s, const Scene& sc, const Simulation& sim
   Pairs out;
   for (std::size_t c = 0; c < sorted.size(); ++c)
     forEachUniformNeighbour(u, start.data(), end.data(), sorted.posp[c], [&](std::uint32_t n) {
-      if (counts(sorted.posp[c], sorted.id[c], sorted.posp[n], sorted.id[n], p))
+      if (pairTermsCount(sorted.posp[c], sorted.id[c], sorted.posp[n], sorted.id[n], p))
         out.push_back({sorted.id[c], sorted.id[n]});
     });
   std::sort(out.begin(), out.end());
@@ -122,14 +103,7 @@ Checked checkEveryStep(const std::string& toml, int steps, const std::vector<std
   return r;
 }
 
-std::string tank(const std::string& extra) {
-  std::ostringstream t;
-  t << "name = \"exact\"\n[box]\nmin = [0.0, 0.0, 0.0]\nmax = [0.3, 0.12, 0.25]\n"
-    << "[physics]\nspacing = 0.015\n[run]\nend_time = 1.0\noutput_interval = 0.0\ncheckpoint_interval = 0.0\n"
-    << "final_checkpoint = false\n[output]\nformat = \"none\"\n"
-    << extra;
-  return t.str();
-}
+std::string tank(const std::string& extra) { return test::searchTestTank("exact", extra); }
 
 // One layer of wall particles between the fluid and the void outside the tank.
 TEST(ExactGrid, OneLayerWallBetweenFluidAndVoid) {

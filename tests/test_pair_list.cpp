@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -15,33 +14,36 @@
 #include "kernels/wcsph_math.hpp"
 #include "src/ngrid_solver.hpp"
 #include "src/simulation.hpp"
+#include "test_pairs.hpp"
 #include "test_state.hpp"
 
 namespace ngrid {
 namespace {
 
-using Pairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+using test::brutePairs;
+using test::Pairs;
 
-Pairs brutePairs(const HostState& s, const SphParams& p) {
-  std::vector<std::size_t> real;
-  for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < p.nReal) real.push_back(c);
-  Pairs out;
-  for (std::size_t a : real)
-    for (std::size_t b : real)
-      if (pairTermsCount(s.posp[a], s.id[a], s.posp[b], s.id[b], p)) out.push_back({s.id[a], s.id[b]});
-  std::sort(out.begin(), out.end());
-  return out;
-}
+std::string tank(const std::string& extra) { return test::searchTestTank("pair_list", extra); }
 
-std::string tank(const std::string& extra) {
-  std::ostringstream t;
-  t << "name = \"pair_list\"\n[box]\nmin = [0.0, 0.0, 0.0]\nmax = [0.3, 0.12, 0.25]\n"
-    << "[physics]\nspacing = 0.015\n[run]\nend_time = 1.0\noutput_interval = 0.0\ncheckpoint_interval = 0.0\n"
-    << "final_checkpoint = false\n[output]\nformat = \"none\"\n"
-    << extra;
-  return t.str();
-}
+// A fluid block at rest in the tank, its state, the exact search on it and a list built from that.
+struct FreshList {
+  Simulation sim;
+  HostState s;
+  cpu::ExactSearch x;
+  cpu::PairList l;
+  FreshList() : sim(parseScene(tank("[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.12, 0.12, 0.15]\n"), "<fresh list>", {}),
+                    cpuOnly()) {
+    s = sim.fetch();
+    x.spec = sim.gridSearch().exact;
+    cpu::buildExactSearch(s.cview(), s.dims, sim.params(), x);
+    cpu::buildPairList(s.cview(), s.dims, x, sim.gridSearch().list, 0, s.dims.nz, sim.params(), l);
+  }
+  static SimulationOptions cpuOnly() {
+    SimulationOptions opt;
+    opt.backend = "cpu";
+    return opt;
+  }
+};
 
 struct Walked {
   long walked = 0;  // steps whose interaction walked a list built before
@@ -111,17 +113,11 @@ TEST(PairList, JetThroughANarrowGapWithAWideSkin) {
 // The rule is what keeps the list exact: a list kept after a particle has moved more than half the
 // skin toward a particle beyond the list's reach misses that pair, and the rule says to rebuild.
 TEST(PairList, AListKeptPastItsRuleMissesPairs) {
-  const Scene sc = parseScene(tank("[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.12, 0.12, 0.15]\n"), "<stale list>", {});
-  SimulationOptions opt;
-  opt.backend = "cpu";
-  Simulation sim(sc, opt);
-  HostState s = sim.fetch();
+  FreshList f;
+  const Simulation& sim = f.sim;
+  HostState& s = f.s;
+  const cpu::PairList& l = f.l;
   const SphParams& p = sim.params();
-  cpu::ExactSearch x;
-  x.spec = sim.gridSearch().exact;
-  cpu::buildExactSearch(s.cview(), s.dims, p, x);
-  cpu::PairList l;
-  cpu::buildPairList(s.cview(), s.dims, x, sim.gridSearch().list, 0, s.dims.nz, p, l);
   Pairs fresh = cpu::listPairs(s.cview(), l, p);
   std::sort(fresh.begin(), fresh.end());
   ASSERT_TRUE(fresh == brutePairs(s, p));
@@ -159,17 +155,11 @@ TEST(PairList, AListKeptPastItsRuleMissesPairs) {
 // A particle excluded since the build (physics.density_out_min / _max) makes the list fail its rule,
 // so that it is built anew without it (as a restart, which finds it excluded, builds it).
 TEST(PairList, AParticleExcludedSinceTheBuildRenewsTheList) {
-  const Scene sc = parseScene(tank("[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.12, 0.12, 0.15]\n"), "<excluded>", {});
-  SimulationOptions opt;
-  opt.backend = "cpu";
-  Simulation sim(sc, opt);
-  HostState s = sim.fetch();
+  FreshList f;
+  const Simulation& sim = f.sim;
+  HostState& s = f.s;
+  const cpu::PairList& l = f.l;
   const SphParams& p = sim.params();
-  cpu::ExactSearch x;
-  x.spec = sim.gridSearch().exact;
-  cpu::buildExactSearch(s.cview(), s.dims, p, x);
-  cpu::PairList l;
-  cpu::buildPairList(s.cview(), s.dims, x, sim.gridSearch().list, 0, s.dims.nz, p, l);
   EXPECT_EQ(cpu::listMaxDisplacement2(s.cview(), l, p), 0.0f);
   std::size_t c = 0;
   while (s.id[c] >= p.nFluid) ++c;
