@@ -71,10 +71,12 @@ HostState scatterSlabs(const Comm& comm, const SlabDecomposition& d, const HostS
   if (out.withPrev)
     MPI_Scatterv(comm.root() ? g.prev.data() : nullptr, counts.data(), offsets.data(), v4.get(), out.prev.data(), n,
                  v4.get(), 0, comm.comm);
-  int withRef = comm.root() && !g.listRef.empty() ? 1 : 0;
+  // Rank 0 says whether the list's reference travels (1), or does not fill the grid (-1: every rank
+  // throws, none waits in a scatter that rank 0 left).
+  int withRef = comm.root() && !g.listRef.empty() ? (g.listRef.size() == g.size() ? 1 : -1) : 0;
   MPI_Bcast(&withRef, 1, MPI_INT, 0, comm.comm);
+  if (withRef < 0) throw std::logic_error("scatterSlabs: the list's reference does not fill the grid");
   if (withRef) {
-    if (comm.root() && g.listRef.size() != g.size()) throw std::logic_error("scatterSlabs: the list's reference does not fill the grid");
     out.listRef.resize(out.size());
     MPI_Scatterv(comm.root() ? g.listRef.data() : nullptr, counts.data(), offsets.data(), v4.get(), out.listRef.data(),
                  n, v4.get(), 0, comm.comm);
@@ -105,8 +107,15 @@ HostState gatherSlabs(const Comm& comm, const SlabDecomposition& d, const HostSt
   MPI_Gatherv(owned.id.data(), n, MPI_UINT32_T, g.id.data(), counts.data(), offsets.data(), MPI_UINT32_T, 0, comm.comm);
   if (owned.withPrev)
     MPI_Gatherv(owned.prev.data(), n, v4.get(), g.prev.data(), counts.data(), offsets.data(), v4.get(), 0, comm.comm);
-  if (!owned.listRef.empty()) {  // every rank or none (the list is built on all of them at once)
-    if (owned.listRef.size() != owned.size()) throw std::logic_error("gatherSlabs: the list's reference is not the slab's");
+  // The list's reference travels from every rank or from none (the list is built on all of them at
+  // once); agreed first, so that a rank out of step throws on every rank instead of leaving a gather.
+  const int mine = owned.listRef.empty() ? 0 : (owned.listRef.size() == owned.size() ? 1 : 2);
+  int low = mine, high = mine;
+  MPI_Allreduce(&mine, &low, 1, MPI_INT, MPI_MIN, comm.comm);
+  MPI_Allreduce(&mine, &high, 1, MPI_INT, MPI_MAX, comm.comm);
+  if (low != high || high == 2)
+    throw std::logic_error("gatherSlabs: the pair list's reference is not every slab's (or is not the slab's size)");
+  if (high == 1) {
     if (comm.root()) g.listRef.resize(g.size());
     MPI_Gatherv(owned.listRef.data(), n, v4.get(), g.listRef.data(), counts.data(), offsets.data(), v4.get(), 0,
                 comm.comm);
