@@ -209,6 +209,9 @@ struct GpuTuning {
   // The exact grid's interaction for gather "tiled": "queued" (warp queues, a round opens one entry a
   // lane) or "flat" (EXPERIMENTAL: a round tests one candidate cell a lane; exact, measured slower).
   std::string exactKernel = "queued";
+  // The pair list's walk: "fused" (one loop for fluid and boundary particles, each neighbour's kind
+  // from its entry, the pair terms' options compiled in) or "plain" (the shared cell update).
+  std::string listWalk = "fused";
   // Rounds of odd-even transposition tried on an unsorted tile of lines before the bitonic network
   // (0: the network only), 0 to kMaxTranspositionRounds.
   int transpositionRounds = kDefaultTranspositionRounds;

@@ -13,6 +13,10 @@ namespace ngrid::cpu {
 void buildPairList(ConstStateView s, GridDims g, const ExactSearch& x, const ExactSearchSpec& listSpec, int k0,
                    int k1, const SphParams& p, PairList& l) {
   const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
+  if (layer * std::size_t(g.nz) > kListMaxCells)
+    throw std::invalid_argument("pair list: the grid's " + std::to_string(layer * std::size_t(g.nz)) +
+                                " cells exceed the list's " + std::to_string(kListMaxCells) +
+                                " (set grid.list_skin = 0, or use more ranks)");
   l.first = layer * std::size_t(k0);
   l.cells = layer * std::size_t(k1 - k0);
   const std::size_t groups = (l.cells + kListGroup - 1) / kListGroup;
@@ -45,7 +49,7 @@ void buildPairList(ConstStateView s, GridDims g, const ExactSearch& x, const Exa
     l.ref[std::size_t(i)] = listReference(s, c, p);
     std::uint64_t slot = listSlot(v, c, 0);
     const std::uint32_t n = forEachListCandidate(s, c, listSpec, entries, bins, p, [&](std::size_t j) {
-      l.slots[slot] = std::uint32_t(j);
+      l.slots[slot] = std::uint32_t(j);  // an entry (listEntry)
       slot += kListGroup;
     });
     if (n != l.count[std::size_t(i)]) mismatch = std::max(mismatch, (long long)c);
@@ -73,8 +77,7 @@ StepMaxima listInteract(ConstStateView src, Vec4* res, GridDims g, const PairLis
   std::vector<StepMaxima> perThread(static_cast<std::size_t>(threads), StepMaxima{});
 #pragma omp parallel for schedule(dynamic, 256)
   for (long long c = c0; c < c1; ++c)
-    interactionCell(src, res, std::size_t(c), p, perThread[std::size_t(omp_get_thread_num())],
-                    ListNeighbours{v, std::size_t(c)});
+    listedInteractionCell(src, res, v, std::size_t(c), p, perThread[std::size_t(omp_get_thread_num())]);
   StepMaxima all;
   for (const StepMaxima& m : perThread) all.merge(m);
   return all;

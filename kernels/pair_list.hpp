@@ -14,7 +14,10 @@
 // Layout, the same on both backends: the list covers the cells [first, first + cells) (the owned
 // layers); they are taken in groups of 32 consecutive cells, and candidate k of cell c, i = c - first,
 // lies at start[i / 32] + 32 k + i % 32 (a warp's 32 threads read 32 consecutive words). A group
-// holds 32 times its longest list; count[i] says how many of its slots cell c uses.
+// holds 32 times its longest list; count[i] says how many of its slots cell c uses. An entry is the
+// neighbour's cell, with kListBoundary set when it holds a boundary particle: the walk needs no id.
+// Only particles are listed (a filler, a void cell or an excluded particle never is: none becomes
+// a particle again, and an exclusion renews the list), so the walk tests no id either.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -23,16 +26,27 @@
 #include "hd.hpp"
 #include "particle_state.hpp"
 #include "sph_params.hpp"
+#include "wcsph_cell.hpp"
 #include "wcsph_math.hpp"
 
 namespace ngrid {
 
 constexpr int kListGroup = 32;
+constexpr std::uint32_t kListBoundary = 0x80000000u;  // an entry's flag: the neighbour is a boundary particle
+constexpr std::uint32_t kListCell = 0x7fffffffu;      // an entry's cell
+// The most cells a list can name (the flag takes an entry's top bit).
+constexpr std::size_t kListMaxCells = std::size_t(kListCell) + 1;
+
+NGRID_HD std::uint32_t listEntry(std::size_t cell, bool boundary) {
+  return std::uint32_t(cell) | (boundary ? kListBoundary : 0u);
+}
 
 // What the last build of a list made: its candidates and the bytes the list holds.
 struct PairListStats {
   long long candidates = 0;
   std::size_t bytes = 0;
+  long long builds = 0;    // the backend's builds so far (0 where it does not count them)
+  long long recounts = 0;  // of those, one-pass builds (CUDA) that overflowed their room and searched again
 };
 
 // Whether a list built with skin `skin` (a fraction of the support) still holds every pair within
@@ -63,14 +77,15 @@ struct ListNeighbours {
   NGRID_HD void operator()(const Vec4&, Visit&& visit) const {
     const std::uint32_t n = l.count[c - l.first];
     const std::uint64_t s = listSlot(l, c, 0);
-    for (std::uint32_t k = 0; k < n; ++k) visit(std::size_t(l.cells[s + std::uint64_t(kListGroup) * k]));
+    for (std::uint32_t k = 0; k < n; ++k) visit(std::size_t(l.cells[s + std::uint64_t(kListGroup) * k] & kListCell));
   }
 };
 
 // The candidates of the particle in cell c for the list, in the search's order: every cell the exact
 // search visits (fluid cells only for a boundary particle) closer than the list's reach, itself
 // excepted. listSpec: the search's bins, queried with the list's reach (src/search_choice.cpp).
-// Calls put(n) for each; returns how many.
+// Only particles count (a fluid particle's neighbours of any kind, a boundary particle's fluid ones):
+// the others add no pair term. Calls put(entry) for each (listEntry); returns how many.
 template <class Put>
 NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, const ExactSearchSpec& listSpec,
                                             const SearchEntry* entries, const std::uint32_t* binStart,
@@ -79,16 +94,54 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
   if (id >= p.nReal) return 0;
   const Vec4 pa = s.posp[c];
   std::uint32_t n = 0;
-  forEachExactNeighbour(listSpec, entries, binStart, pa, isBoundary(id, p), [&](std::size_t j) {
+  const bool aBoundary = isBoundary(id, p);
+  forEachExactNeighbour(listSpec, entries, binStart, pa, aBoundary, [&](std::size_t j) {
     if (j == c) return;
+    const std::uint32_t idj = s.id[j];
+    if (aBoundary ? !isFluid(idj, p) : idj >= p.nReal) return;
     const Vec4 pb = s.posp[j];
     const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
     if (dx * dx + dy * dy + dz * dz < listSpec.reach2) {
-      put(j);
+      put(listEntry(j, isBoundary(idj, p)));
       ++n;
     }
   });
   return n;
+}
+
+// The interaction of the particle in cell c with its listed neighbours (the walk of both backends; the
+// same pair terms in the same order as interactionCell over ListNeighbours, so the same bits): one
+// loop for fluid and boundary particles, so that a warp holding both runs it once; each neighbour's
+// kind from its entry, no id read; the next neighbour's state loaded before this one's terms.
+NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairListView& l, std::size_t c,
+                                    const SphParams& p, StepMaxima& m) {
+  const Vec4 pa = src.posp[c], va = src.veld[c];
+  const std::uint32_t id = src.id[c];
+  const bool aFluid = isFluid(id, p);
+  WcsphAccumulator acc;
+  const std::uint32_t n = l.count[c - l.first];
+  const std::uint32_t* slot = nullptr;
+  std::uint32_t e = 0;
+  Vec4 pb{}, vb{};
+  if (n) {
+    slot = l.cells + listSlot(l, c, 0);
+    e = *slot;
+    pb = src.posp[e & kListCell];
+    vb = src.veld[e & kListCell];
+  }
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t ek = e;
+    const Vec4 pk = pb, vk = vb;
+    if (k + 1 < n) {
+      slot += kListGroup;
+      e = *slot;
+      pb = src.posp[e & kListCell];
+      vb = src.veld[e & kListCell];
+    }
+    if (aFluid) acc.addFluidPair(pa, va, pk, vk, (ek & kListBoundary) != 0, p);
+    else acc.addBoundaryPair(pa, va, pk, vk, p);
+  }
+  res[c] = finishInteraction(acc, va, id, p, m);
 }
 
 // A cell's reference: its position at the build, and in .w whether it held a particle in the run

@@ -54,11 +54,10 @@ NGRID_HD float kernelGradFactorAt(float r, float q, const SphParams& p) {
     const float w = 1.0f - 0.5f * q;
     return p.wendlandB * (w * w * w);
   }
-  if (q > 1.0f) {
-    const float w = 2.0f - q;
-    return p.cubicC2 * (w * w) / r;
-  }
-  return (p.cubicC1 * q + p.cubicD1 * (q * q)) / r;
+  // Both sides, then a select: a warp whose lanes straddle q = 1 runs one path (the same bits).
+  const float w = 2.0f - q;
+  const float outer = p.cubicC2 * (w * w), inner = p.cubicC1 * q + p.cubicD1 * (q * q);
+  return (q > 1.0f ? outer : inner) / r;
 }
 NGRID_HD float kernelGradFactor(float r2, const SphParams& p) {
   const float r = sqrtf(r2);
@@ -73,11 +72,9 @@ NGRID_HD float kernelShape(float q, float wendland, float cubicA2, float cubicA2
     const float w2 = w * w;
     return wendland * (w2 * w2) * (2.0f * q + 1.0f);
   }
-  if (q > 1.0f) {
-    const float w = 2.0f - q;
-    return cubicA24 * (w * w * w);
-  }
-  return cubicA2 * (1.0f + (0.75f * q - 1.5f) * (q * q));
+  const float w = 2.0f - q;  // both sides and a select, as kernelGradFactorAt
+  const float outer = cubicA24 * (w * w * w), inner = cubicA2 * (1.0f + (0.75f * q - 1.5f) * (q * q));
+  return q > 1.0f ? outer : inner;
 }
 
 // The kernel itself, W(r) (the cubic's tensile correction and the probes need it).
@@ -125,6 +122,13 @@ struct WcsphAccumulator {
   NGRID_HD void addFluid(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& vb, std::uint32_t idb,
                          const SphParams& p) {
     if (idb >= p.nReal) return;  // a filler or a void cell (src/void_cells.hpp): no particle
+    addFluidPair(pa, va, pb, vb, isBoundary(idb, p), p);
+  }
+
+  // The same for a neighbour b known to be a particle, a boundary one if bBoundary (the pair list's
+  // entries say which, kernels/pair_list.hpp).
+  NGRID_HD void addFluidPair(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& vb, bool bBoundary,
+                             const SphParams& p) {
     const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
     const float r2 = dx * dx + dy * dy + dz * dz;
     if (!(r2 < p.h2) || r2 < kMinPairDistance2) return;
@@ -170,7 +174,7 @@ struct WcsphAccumulator {
     }
     // Density diffusion (Fourtakas et al. 2019).
     if (p.diffusionTerm != kDiffusionNone) {
-      if (isBoundary(idb, p)) {
+      if (bBoundary) {
         if (p.diffusionTerm == kDiffusionFourtakas) diffusionOff = true;
       } else {
         const float drhoH = hydrostaticDensityDifference(p.diffusionGz * dz, p);
@@ -185,6 +189,11 @@ struct WcsphAccumulator {
   NGRID_HD void addBoundary(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& vb, std::uint32_t idb,
                             const SphParams& p) {
     if (!isFluid(idb, p)) return;  // boundary, filler or void cell
+    addBoundaryPair(pa, va, pb, vb, p);
+  }
+
+  // The same for a neighbour b known to be a fluid particle.
+  NGRID_HD void addBoundaryPair(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& vb, const SphParams& p) {
     const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
     const float r2 = dx * dx + dy * dy + dz * dz;
     if (!(r2 < p.h2) || r2 < kMinPairDistance2) return;

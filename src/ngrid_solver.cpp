@@ -251,6 +251,7 @@ void NgridSolver::buildSearch() {
     const PairListStats st = b_->pairListStats();
     list_.candidates = st.candidates;
     list_.bytes = st.bytes;
+    list_.recounts = st.recounts;
   }
   b_->stageEnd(kSearch);
   b_->stageBegin(kDensity);

@@ -105,6 +105,7 @@ struct Scene {
   // odd-even transposition tried before the bitonic network in the line sorts (README "Scene keys").
   GpuGather gpuGather = GpuGather::Tiled;  // tiled | tiled1 | tiled4 | direct
   ExactKernel exactKernel = ExactKernel::Queued;  // queued | flat (EXPERIMENTAL)
+  ListWalk listWalk = ListWalk::Fused;            // fused | plain
   int gpuSortRounds = 4;
 
   std::string sourceText;    // the TOML text after --set overrides (for provenance)

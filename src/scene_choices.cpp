@@ -64,6 +64,11 @@ constexpr Choice<ExactKernel> kExactKernels[] = {
     {ExactKernel::Flat, "flat", "flattened warp queues: a round tests one cell a lane (EXPERIMENTAL: exact, measured slower than queued)"},
 };
 
+constexpr Choice<ListWalk> kListWalks[] = {
+    {ListWalk::Fused, "fused", "one loop for fluid and boundary particles, the neighbour's kind from its entry, the pair terms' options compiled in"},
+    {ListWalk::Plain, "plain", "the shared cell update over the list (an id read a neighbour)"},
+};
+
 constexpr ChoiceTable<PhysicsModel> kModelTable{kModels};
 constexpr ChoiceTable<KernelKind> kKernelTable{kKernels};
 constexpr ChoiceTable<ViscosityModel> kViscosityTable{kViscosities};
@@ -75,6 +80,7 @@ constexpr ChoiceTable<Integrator> kIntegratorTable{kIntegrators};
 constexpr ChoiceTable<OutputFormat> kFormatTable{kFormats};
 constexpr ChoiceTable<GpuGather> kGatherTable{kGathers};
 constexpr ChoiceTable<ExactKernel> kExactKernelTable{kExactKernels};
+constexpr ChoiceTable<ListWalk> kListWalkTable{kListWalks};
 
 }  // namespace
 
@@ -89,5 +95,6 @@ const ChoiceTable<Integrator>& choicesOf(Integrator) { return kIntegratorTable; 
 const ChoiceTable<OutputFormat>& choicesOf(OutputFormat) { return kFormatTable; }
 const ChoiceTable<GpuGather>& choicesOf(GpuGather) { return kGatherTable; }
 const ChoiceTable<ExactKernel>& choicesOf(ExactKernel) { return kExactKernelTable; }
+const ChoiceTable<ListWalk>& choicesOf(ListWalk) { return kListWalkTable; }
 
 }  // namespace ngrid

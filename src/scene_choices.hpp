@@ -22,6 +22,8 @@ enum class GpuGather { Tiled, Tiled1, Tiled4, Direct };
 // gpu.exact_kernel: the exact grid's CUDA interaction for gpu.gather = "tiled" (its GpuTuning::exactKernel
 // takes the name): the warp queues, or the flattened warp queues (EXPERIMENTAL: never run on a card).
 enum class ExactKernel { Queued, Flat };
+// gpu.list_walk: the CUDA walk of the exact grid's pair list (its GpuTuning::listWalk takes the name).
+enum class ListWalk { Fused, Plain };
 
 const ChoiceTable<PhysicsModel>& choicesOf(PhysicsModel);      // physics.model
 const ChoiceTable<KernelKind>& choicesOf(KernelKind);          // physics.kernel
@@ -34,5 +36,6 @@ const ChoiceTable<ProbeKind>& choicesOf(ProbeKind);            // [[probe]] kind
 const ChoiceTable<OutputFormat>& choicesOf(OutputFormat);      // output.format
 const ChoiceTable<GpuGather>& choicesOf(GpuGather);            // gpu.gather
 const ChoiceTable<ExactKernel>& choicesOf(ExactKernel);        // gpu.exact_kernel
+const ChoiceTable<ListWalk>& choicesOf(ListWalk);              // gpu.list_walk
 
 }  // namespace ngrid

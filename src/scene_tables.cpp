@@ -422,6 +422,7 @@ void readOutput(Reader& r, Scene& s) { s.format = r.choice("output.format", s.fo
 void readGpu(Reader& r, Scene& s) {
   s.gpuGather = r.choice("gpu.gather", s.gpuGather);
   s.exactKernel = r.choice("gpu.exact_kernel", s.exactKernel);
+  s.listWalk = r.choice("gpu.list_walk", s.listWalk);
   s.gpuSortRounds = int(r.integer("gpu.sort_rounds", s.gpuSortRounds, 0, 64));
 }
 

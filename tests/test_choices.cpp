@@ -102,6 +102,7 @@ TEST(Choices, EverySceneChoiceRoundTripsThroughItsName) {
                    {{OutputFormat::Vtk, "vtk"}, {OutputFormat::Hdf5, "hdf5"}, {OutputFormat::None, "none"}});
   expectRoundTrips(Integrator::Verlet, {{Integrator::Verlet, "verlet"}, {Integrator::Symplectic, "symplectic"}});
   expectRoundTrips(ExactKernel::Queued, {{ExactKernel::Queued, "queued"}, {ExactKernel::Flat, "flat"}});
+  expectRoundTrips(ListWalk::Fused, {{ListWalk::Fused, "fused"}, {ListWalk::Plain, "plain"}});
   expectRoundTrips(GpuGather::Tiled, {{GpuGather::Tiled, "tiled"},
                                       {GpuGather::Tiled1, "tiled1"},
                                       {GpuGather::Tiled4, "tiled4"},

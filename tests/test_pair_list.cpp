@@ -7,10 +7,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <utility>
 #include <vector>
 
 #include "kernels/cpu_pair_list.hpp"
+#include "kernels/pair_list.hpp"
+#include "kernels/wcsph_cell.hpp"
 #include "kernels/wcsph_math.hpp"
 #include "src/ngrid_solver.hpp"
 #include "src/simulation.hpp"
@@ -166,6 +169,59 @@ TEST(PairList, AParticleExcludedSinceTheBuildRenewsTheList) {
   s.id[c] |= kExcludedBit;
   EXPECT_EQ(cpu::listMaxDisplacement2(s.cview(), l, p), kExcludedSinceBuild);
   EXPECT_FALSE(pairListHolds(kExcludedSinceBuild, p.h, sim.gridSearch().listSkin));
+}
+
+// Every entry names a particle (no filler, void cell or excluded particle), its flag says whether it
+// is a boundary particle, and a boundary particle lists fluid only: what the fused walk takes on
+// trust, since it reads no id.
+TEST(PairList, EveryEntryNamesAParticleOfTheKindItsFlagSays) {
+  FreshList f;
+  const HostState& s = f.s;
+  const cpu::PairList& l = f.l;
+  const SphParams& p = f.sim.params();
+  const PairListView v = l.view();
+  long long entries = 0, boundary = 0, wrong = 0;
+  for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
+    const bool aBoundary = isBoundary(s.id[c], p);
+    for (std::uint32_t k = 0; k < l.count[c - l.first]; ++k) {
+      const std::uint32_t e = l.slots[listSlot(v, c, k)];
+      const std::uint32_t idb = s.id[e & kListCell];
+      const bool flagged = (e & kListBoundary) != 0;
+      ++entries;
+      boundary += flagged;
+      if (idb >= p.nReal || flagged != isBoundary(idb, p) || (aBoundary && !isFluid(idb, p))) ++wrong;
+    }
+  }
+  EXPECT_GT(entries, 1000);
+  EXPECT_GT(boundary, 100);  // the tank's walls are listed by the fluid beside them
+  EXPECT_EQ(wrong, 0);
+}
+
+// The fused walk (listedInteractionCell: one loop, kinds from the entries, the next neighbour loaded
+// ahead) gives every cell the result and maxima of the shared cell update over the same list, bit
+// for bit.
+TEST(PairList, TheFusedWalkEqualsTheCellUpdateBitForBit) {
+  FreshList f;
+  HostState& s = f.s;
+  for (std::size_t c = 0; c < s.veld.size(); ++c)  // stir it, so that every term has work
+    if (s.id[c] < f.sim.params().nFluid) s.veld[c].x += 0.05f * float(c % 7) - 0.15f;
+  const cpu::PairList& l = f.l;
+  const SphParams& p = f.sim.params();
+  const PairListView v = l.view();
+  std::vector<Vec4> fused(s.posp.size()), plain(s.posp.size());
+  StepMaxima mf, mp;
+  for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
+    listedInteractionCell(s.cview(), fused.data(), v, c, p, mf);
+    interactionCell(s.cview(), plain.data(), c, p, mp, ListNeighbours{v, c});
+  }
+  long long differ = 0, moving = 0;
+  for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
+    differ += std::memcmp(&fused[c], &plain[c], sizeof(Vec4)) != 0;
+    moving += fused[c].x != 0.0f;
+  }
+  EXPECT_GT(moving, 100);
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(std::memcmp(&mf, &mp, sizeof mf), 0);
 }
 
 // A list built at every step (a skin no step's motion stays within) gives the state of the search

@@ -24,7 +24,7 @@ source "$root/bench/race/search_codes.sh"
 
 # grid-X: the exact grid with gpu.gather = X (grid-direct a thread per cell, grid-tiled4 warps of a row,
 # grid-tiled1 row warps with queues of 16 and 32; grid: warps of 8 cells of 4 rows).
-CODES_KNOWN="dsph grid grid-direct grid-tiled1 grid-tiled4 gridk-queued gridk-flat gridl-0 gridl-0.05 gridl-0.2 gridl-0.3 stencil uniform"
+CODES_KNOWN="dsph grid grid-direct grid-tiled1 grid-tiled4 gridk-queued gridk-flat gridl-0 gridl-0.05 gridl-0.2 gridl-0.3 gridw-fused gridw-plain stencil uniform"
 usage() {
   cat <<EOF
 usage: bench/race/run_race.sh [OUTDIR] [options]
@@ -32,7 +32,8 @@ usage: bench/race/run_race.sh [OUTDIR] [options]
   --dps "DP ..."      the spacings (default "0.0068 0.00428")
   --steps N           steps of every run (default 1000)
   --codes "CODE ..."  of $CODES_KNOWN (default "dsph grid uniform"; grid-X is the exact
-                      grid with gpu.gather = X, gridk-X with gpu.exact_kernel = X)
+                      grid with gpu.gather = X, gridk-X with gpu.exact_kernel = X,
+                      gridl-X with grid.list_skin = X, gridw-X with gpu.list_walk = X)
   --codes-fine "..."  the codes at dp < 0.004 (default: --codes)
   --dsph-opts "OPTS"  DualSPHysics' options (default "-cellmode:h", its fastest)
 EOF

@@ -2,13 +2,15 @@
 # The race's ngrid codes as ngrid options (sourced by bench/race/run_race.sh and on_card.sh).
 # searchArgs CODE sets the array SEARCH_ARGS: grid, stencil, uniform: --neighbors CODE; grid-X: the
 # exact grid with gpu.gather = X; gridk-X: the exact grid with gpu.exact_kernel = X (queued, flat);
-# gridl-X: the exact grid with grid.list_skin = X (0: no pair list, the search every step).
+# gridl-X: the exact grid with grid.list_skin = X (0: no pair list, the search every step);
+# gridw-X: the exact grid with gpu.list_walk = X (fused, plain).
 searchArgs() {
   SEARCH_ARGS=(--neighbors "${1%%-*}")
   case $1 in
     grid-*) SEARCH_ARGS+=(--set "gpu.gather=\"${1#grid-}\"") ;;
     gridk-*) SEARCH_ARGS=(--neighbors grid --set "gpu.exact_kernel=\"${1#gridk-}\"") ;;
     gridl-*) SEARCH_ARGS=(--neighbors grid --set "grid.list_skin=${1#gridl-}") ;;
+    gridw-*) SEARCH_ARGS=(--neighbors grid --set "gpu.list_walk=\"${1#gridw-}\"") ;;
   esac
   return 0
 }

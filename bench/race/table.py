@@ -29,6 +29,9 @@ NAMES = {
     "grid-tiled4": "ngrid, exact grid (row warps)",
     "gridk-queued": "ngrid, exact grid (warp queues)",
     "gridk-flat": "ngrid, exact grid (flat warp queues, EXPERIMENTAL)",
+    "gridl-0": "ngrid, exact grid, no pair list",
+    "gridw-fused": "ngrid, exact grid, pair list, fused walk",
+    "gridw-plain": "ngrid, exact grid, pair list, plain walk",
     "uniform": "ngrid, comparator (cell list)",
     "stencil": "ngrid, paper's stencil",
 }

@@ -246,6 +246,8 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     sorter_.configure(dev_, t);
     gather_.configure(dev_, t);
     exact_.configure(dev_, t.gather, t.exactKernel);
+    list_.setWalk(t.listWalk);
+    listWalk_ = t.listWalk;
     order_.allocate(1, "the cross-rank check's flag");
   }
   ~CudaNgrid() override { cudaSetDevice(dev_.index); }
@@ -253,7 +255,8 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   std::string device() const override {
     std::string what = exactOn_ ? exact_.describe() : gather_.describe();
     if (exactOn_ && search_.listSkin > 0)
-      what = "exact grid, pair list (skin " + std::to_string(search_.listSkin).substr(0, 4) + "), a thread per cell";
+      what = "exact grid, pair list (skin " + std::to_string(search_.listSkin).substr(0, 4) + "), a thread per cell, " +
+             listWalk_ + " walk";
     return dev_.describe(("ngrid: " + what).c_str());
   }
 
@@ -463,6 +466,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   bool exactOn_ = false;
   GridSearch search_;
   PairListGpu list_;
+  std::string listWalk_;
   bool listBuilt_ = false;
   DeviceArray<float> extents_;
   SphParams p_{};

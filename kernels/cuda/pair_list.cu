@@ -48,13 +48,91 @@ __global__ void fillCandidates(ConstStateView s, PairListView l, std::size_t cel
   if (n != l.count[i]) markBad(bad, 1, (long long)c);
 }
 
-__global__ void interactListed(ConstStateView src, Vec4* res, PairListView l, std::size_t c0, std::size_t c1,
-                               SphParams p, unsigned* maxima) {
+// The one-pass build: each group's slots from the last build's widths, with room to spare
+// (kOnePassSpare), before the search runs.
+constexpr std::uint32_t kOnePassSpareMin = 8;  // candidates a cell, at least
+__global__ void onePassCapacities(const std::uint64_t* lastWidths, std::size_t groups, std::uint64_t* caps) {
+  const std::size_t g = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  if (g > groups) return;
+  if (g == groups) {
+    caps[g] = 0;  // the scan's total
+    return;
+  }
+  const std::uint64_t widest = lastWidths[g] / kListGroup;
+  const std::uint64_t spare = widest / 8 > kOnePassSpareMin ? widest / 8 : kOnePassSpareMin;
+  caps[g] = (widest + spare) * kListGroup;
+}
+
+// One search a cell: its candidates into the slots its group has (start from onePassCapacities), its
+// count, the group's width for the next build and, where a cell has more candidates than its group
+// has room for, *overflow (the build then counts and fills again).
+__global__ void fillCandidatesCapped(ConstStateView s, PairListView l, std::size_t cells, std::size_t groups,
+                                     ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
+                                     SphParams p, std::uint32_t* count, std::uint32_t* slots, Vec4* ref,
+                                     std::uint64_t* widths, unsigned long long* total, unsigned* overflow) {
+  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  std::uint32_t n = 0;
+  if (i < cells) {
+    const std::size_t c = l.first + i, g = i / kListGroup;
+    ref[i] = listReference(s, c, p);
+    const std::uint64_t room = (l.start[g + 1] - l.start[g]) / kListGroup;
+    std::uint64_t slot = listSlot(l, c, 0);
+    n = forEachListCandidate(s, c, spec, entries, binStart, p, [&](std::size_t e) {
+      if (slot < l.start[g + 1]) slots[slot] = std::uint32_t(e);
+      slot += kListGroup;
+    });
+    count[i] = n;
+    if (n > room) atomicOr(overflow, 1u);
+  }
+  const unsigned widest = __reduce_max_sync(kFull, n);
+  const unsigned sum = __reduce_add_sync(kFull, n);
+  if ((threadIdx.x & 31u) == 0 && i / kListGroup < groups) {
+    widths[i / kListGroup] = std::uint64_t(widest) * kListGroup;
+    atomicAdd(total, (unsigned long long)sum);
+  }
+}
+
+// gpu.list_walk = "plain": the shared cell update over the list (two loops, fluid and boundary, an id
+// read a neighbour); kept to measure the fused walk against.
+__global__ void interactListedPlain(ConstStateView src, Vec4* res, PairListView l, std::size_t c0, std::size_t c1,
+                                    SphParams p, unsigned* maxima) {
   __shared__ float scratch[kMaximaScratchFloats];
   const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   StepMaxima m;
   if (c < c1) interactionCell(src, res, c, p, m, ListNeighbours{l, c});
   blockMaxima(m, scratch, maxima);
+}
+
+// gpu.list_walk = "fused" (the default): listedInteractionCell, with the pair terms' options fixed at
+// compile time where Kernel, Viscosity and Diffusion are not -1 (the scene's choices written into a
+// local copy of the parameters, so that the compiler drops the branches on them; the same
+// arithmetic, so the same bits).
+template <int Kernel, int Viscosity, int Diffusion>
+__global__ void __launch_bounds__(kThreads) interactListedFused(ConstStateView src, Vec4* res, PairListView l,
+                                                                 std::size_t c0, std::size_t c1, SphParams p0,
+                                                                 unsigned* maxima) {
+  __shared__ float scratch[kMaximaScratchFloats];
+  SphParams p = p0;
+  if (Kernel >= 0) p.kernel = Kernel;
+  if (Viscosity >= 0) p.viscosityModel = Viscosity;
+  if (Diffusion >= 0) p.diffusionTerm = Diffusion;
+  const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  StepMaxima m;
+  if (c < c1) listedInteractionCell(src, res, l, c, p, m);
+  blockMaxima(m, scratch, maxima);
+}
+
+using ListedKernel = void (*)(ConstStateView, Vec4*, PairListView, std::size_t, std::size_t, SphParams, unsigned*);
+
+// The fused walk for the scene's pair terms: the DualSPHysics dam break's and the default's options
+// compiled in, any other combination with the options read at run time.
+ListedKernel fusedFor(const SphParams& p) {
+  if (p.viscosityModel == kViscosityArtificial && p.diffusionTerm == kDiffusionFourtakas) {
+    if (p.kernel == kKernelCubic) return interactListedFused<kKernelCubic, kViscosityArtificial, kDiffusionFourtakas>;
+    if (p.kernel == kKernelWendland)
+      return interactListedFused<kKernelWendland, kViscosityArtificial, kDiffusionFourtakas>;
+  }
+  return interactListedFused<-1, -1, -1>;
 }
 
 __global__ void maxDisplacement(ConstStateView s, std::size_t first, std::size_t cells, const Vec4* ref, SphParams p,
@@ -90,6 +168,19 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
     worst_.allocate(1, "pair list: displacement");
     bad_.allocate(1, "pair list: check");
   }
+  if (layer * std::size_t(g.nz) > kListMaxCells)
+    throw std::invalid_argument("CUDA pair list: the grid's " + std::to_string(layer * std::size_t(g.nz)) +
+                                " cells exceed the list's " + std::to_string(kListMaxCells) +
+                                " (set grid.list_skin = 0, or use more ranks)");
+  const bool onePass = groups && widthsFor_ == groups && widthsFirst_ == first_;
+  widthsFor_ = 0;  // until this build has written every group's width
+  ++builds_;
+  if (onePass && buildOnePass(s, groups, entries, binStart, listSpec, p, st)) {
+    widthsFor_ = groups;
+    widthsFirst_ = first_;
+    return;
+  }
+  if (onePass) ++recounts_;
   NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
   NGRID_CUDA_CHECK(cudaMemsetAsync(widths_.get(), 0, (groups + 1) * sizeof(std::uint64_t), st));
   const unsigned blocks = blocksFor(groups * kListGroup, kThreads);
@@ -118,6 +209,37 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
   const long long wrong = readBadCell(bad_.get(), st);
   if (wrong >= 0)
     throw std::logic_error("CUDA pair list: cell " + std::to_string(wrong) + " found other candidates than it counted");
+  widthsFor_ = groups;  // widths_ holds this build's widths: the next build may take one pass
+  widthsFirst_ = first_;
+}
+
+bool PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries,
+                               const std::uint32_t* binStart, const ExactSearchSpec& listSpec, const SphParams& p,
+                               cudaStream_t st) {
+  if (caps_.size() < groups + 2) caps_.allocate(groups + 2, "pair list: one-pass capacities");
+  if (!overflow_.size()) overflow_.allocate(1, "pair list: one-pass overflow");
+  onePassCapacities<<<blocksFor(groups + 1, kThreads), kThreads, 0, st>>>(widths_.get(), groups, caps_.get());
+  NGRID_CUDA_CHECK_LAUNCH("onePassCapacities (pair list)");
+  std::size_t bytes = scanTemp_.size();
+  NGRID_CUDA_CHECK(
+      cub::DeviceScan::ExclusiveSum(scanTemp_.get(), bytes, caps_.get(), start_.get(), int(groups + 1), st));
+  std::uint64_t slots = 0;
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&slots, start_.get() + groups, sizeof slots, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
+  NGRID_CUDA_CHECK(cudaMemsetAsync(overflow_.get(), 0, sizeof(unsigned), st));
+  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  if (slots_.size() < slots) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
+  fillCandidatesCapped<<<blocksFor(groups * kListGroup, kThreads), kThreads, 0, st>>>(
+      s, view(), cells_, groups, listSpec, entries, binStart, p, count_.get(), slots_.get(), ref_.get(), widths_.get(),
+      total_.get(), overflow_.get());
+  NGRID_CUDA_CHECK_LAUNCH("fillCandidatesCapped (pair list)");
+  unsigned over = 0;
+  unsigned long long total = 0;
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&over, overflow_.get(), sizeof over, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  candidates_ = (long long)total;
+  return over == 0;
 }
 
 void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const SphParams& p,
@@ -128,7 +250,8 @@ void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
     throw std::logic_error("CUDA pair list: layers [" + std::to_string(k0) + ", " + std::to_string(k1) +
                            ") lie outside the cells listed");
   if (c1 <= c0) return;
-  interactListed<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, view(), c0, c1, p, maxima);
+  const ListedKernel walk = plainWalk_ ? interactListedPlain : fusedFor(p);
+  walk<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, view(), c0, c1, p, maxima);
   NGRID_CUDA_CHECK_LAUNCH("interactListed (pair list)");
 }
 
@@ -146,6 +269,12 @@ float PairListGpu::displacement2(ConstStateView s, const SphParams& p, cudaStrea
   return d2;
 }
 
+void PairListGpu::setWalk(const std::string& walk) {
+  if (walk != "fused" && walk != "plain")
+    throw std::invalid_argument("gpu.list_walk must be fused or plain, got \"" + walk + "\"");
+  plainWalk_ = walk == "plain";
+}
+
 std::vector<Vec4> PairListGpu::reference(cudaStream_t st) const {
   std::vector<Vec4> out(cells_);
   if (cells_) NGRID_CUDA_CHECK(cudaMemcpyAsync(out.data(), ref_.get(), cells_ * sizeof(Vec4), cudaMemcpyDeviceToHost, st));
@@ -154,8 +283,8 @@ std::vector<Vec4> PairListGpu::reference(cudaStream_t st) const {
 }
 
 std::size_t PairListGpu::deviceBytes() const {
-  return start_.bytes() + widths_.bytes() + count_.bytes() + slots_.bytes() + ref_.bytes() + total_.bytes() + worst_.bytes() + bad_.bytes() +
-         scanTemp_.bytes();
+  return start_.bytes() + widths_.bytes() + caps_.bytes() + count_.bytes() + slots_.bytes() + ref_.bytes() +
+         total_.bytes() + worst_.bytes() + bad_.bytes() + overflow_.bytes() + scanTemp_.bytes();
 }
 
 }  // namespace ngrid::cuda

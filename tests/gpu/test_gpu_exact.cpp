@@ -82,11 +82,14 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
   const std::vector<int> kept = {1, 2, 20, 39, 40, 41, N};
   for (bool dsph : {false, true})
     for (const char* extent : {"grid.brick_extent=[10, 3, 4]", "grid.brick_extent=[0, 0, 0]"})
-      for (bool list : {true, false}) {
-        SCOPED_TRACE(std::string(dsph ? "DualSPHysics' dam break" : "the default dam break") + ", " + extent +
-                     (list ? ", the pair list (grid.list_skin, the default)" : ", grid.list_skin = 0"));
+      // The pair list at the default skin; at a thin one, built every few steps (the CUDA build's
+      // one-pass fill into the last build's widths); and none (the search every step).
+      for (const std::string skin : {"", "grid.list_skin=0.003", "grid.list_skin=0"}) {
+        const bool list = skin != "grid.list_skin=0";
+        SCOPED_TRACE(std::string(dsph ? "DualSPHysics' dam break" : "the default dam break") + ", " + extent + ", " +
+                     (skin.empty() ? "the pair list (grid.list_skin, the default)" : skin));
         std::vector<std::string> base = {extent};
-        if (!list) base.push_back("grid.list_skin=0");
+        if (!skin.empty()) base.push_back(skin);
         Simulation cpu = gridSim("cpu", dsph, base);
         const HostState start = jittered(cpu);
         const Trace c = runSteps(cpu, start, N, kept);
@@ -95,11 +98,12 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
         if (list) {
           // The list was walked between its builds.
           const PairListCounters l = cpu.ngridSolver()->pairListCounters();
-          ASSERT_GT(l.interactions, l.builds);
-          ASSERT_GE(l.builds, 1);
+          if (skin.empty()) ASSERT_GT(l.interactions, l.builds);
+          ASSERT_GE(l.builds, skin.empty() ? 1 : 5);
         }
-        // Without the list: gpu.gather, and the exact grid's kernel for "tiled" (the flattened queues too).
-        std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"}};
+        // With the list: both walks. Without: gpu.gather, and the exact grid's kernel for "tiled" (the
+        // flattened queues too).
+        std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.list_walk=plain"}};
         if (!list)
           kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.exact_kernel=flat"}, {"gpu.gather=tiled1"},
                      {"gpu.gather=tiled4"}, {"gpu.gather=direct"}};
@@ -112,6 +116,11 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
           std::printf("[exact grid, %s, %s%s] %s\n", dsph ? "dsph" : "default", list ? "pair list, " : "", name.c_str(),
                       gpu.solver().device().c_str());
           expectSameRun(c, runSteps(gpu, start, N, kept));
+          if (list) {
+            const PairListCounters lc = cpu.ngridSolver()->pairListCounters(), lg = gpu.ngridSolver()->pairListCounters();
+            EXPECT_EQ(lg.builds, lc.builds);
+            if (!skin.empty()) EXPECT_LT(lg.recounts, lg.builds - 1);  // the thin skin: most builds took one pass
+          }
         }
       }
 }
