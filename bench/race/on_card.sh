@@ -11,6 +11,8 @@
 #   ncu     Nsight Compute on the exact grid's interaction kernel at the last of DPS
 #   ncusrc  Nsight Compute's source counters (instructions and stalls per line) of the interaction
 #           of each of NCU_SEARCHES (default "grid uniform"; grid-X, gridk-X as in the race) at NCU_DP (default 0.00428)
+#   ncutime every kernel's duration under ncu (one metric, each launch serialised) over NCU_STEPS
+#           (default 70) steps of the default search at NCU_DP, summed by kernel (bench/race/kernel_times.py)
 #   valid   SPHERIC 2 at each of VALID_DPS (default 0.02) with each of VALID_SEARCHES (default "grid
 #           uniform"; grid-X, gridk-X too), the whole 6 s (validation/run.sh spheric2; probes, summary, result JSON kept)
 # Carry .device and .peer (../shared/peer). Logs go under $OUT, the table last.
@@ -87,6 +89,14 @@ for ph in $phases; do
         cp $rep.ncu-rep $O/ 2>/dev/null
         grep -E 'Executed Instructions  |Warp Cycles Per Issued|Stall|Duration' $O/ncusrc_${search}_details.txt | head -12
       done
+      ;;
+    ncutime)
+      dp=${NCU_DP:-0.00428}
+      timeout $(( $(left) - 10 )) ncu --metrics gpu__time_duration.sum --csv --launch-count 4000 \
+        $fast/ngrid run "$root/scenes/dsph_dambreak.toml" --set physics.spacing=$dp --steps ${NCU_STEPS:-70} \
+        --backend cuda --quiet --out /tmp/ncutime_run >$O/ncutime.csv 2>$O/ncutime.log
+      note "ncu kernel times: rc=$?"
+      python3 "$root/bench/race/kernel_times.py" $O/ncutime.csv ${NCU_STEPS:-70} | tee $O/ncutime_table.md
       ;;
     valid)
       # ngrid itself here; the comparison with the experiment runs where numpy and matplotlib are
