@@ -111,6 +111,8 @@ for ph in $phases; do
             timeout $(( $(left) - 10 )) $fast/ngrid run $d/scene.toml --backend cuda --out $d/run "${SEARCH_ARGS[@]}" \
               --progress 30 ${VALID_SETS:-} >$d/ngrid.log 2>&1
           note "spheric2 dp $dp $search: rc=$? $(tail -1 $d/ngrid.log)"
+          # What comes back is small: the checkpoints and snapshots stay here (named in the log).
+          find $d -type f -size +4M -printf 'left on the card: %p (%s bytes)\n' -delete >>$d/ngrid.log
         done
       done
       ;;
