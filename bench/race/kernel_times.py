@@ -15,7 +15,7 @@ def main():
     for r in csv.DictReader(rows):
         if r.get("Metric Name") != "gpu__time_duration.sum":
             continue
-        name = r["Kernel Name"].replace("(anonymous namespace)", "")
+        name = r["Kernel Name"].replace("(anonymous namespace)", "").replace("<unnamed>", "")
         name = re.sub(r"\(.*", "", name).split("<")[0].split("::")[-1].split(" ")[-1]
         unit = r.get("Metric Unit", "ns")
         v = float(r["Metric Value"].replace(",", ""))
