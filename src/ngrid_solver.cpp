@@ -252,6 +252,7 @@ void NgridSolver::buildSearch() {
     list_.candidates = st.candidates;
     list_.bytes = st.bytes;
     list_.recounts = st.recounts;
+    list_.relocations = st.relocations;
   }
   b_->stageEnd(kSearch);
   b_->stageBegin(kDensity);

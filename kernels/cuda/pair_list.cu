@@ -92,6 +92,40 @@ __global__ void fillCandidatesCapped(ConstStateView s, PairListView l, std::size
   }
 }
 
+// After a capped fill that overflowed: the slots a group needs beyond its room (its whole width, for
+// a group whose widest cell overflowed; else 0), scanned into where the moved groups go.
+__global__ void overflowSlots(const std::uint64_t* widths, const std::uint64_t* caps, std::size_t groups,
+                              std::uint64_t* need) {
+  const std::size_t g = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  if (g > groups) return;
+  need[g] = g < groups && widths[g] > caps[g] ? widths[g] : 0;
+}
+
+// Moves each overflowing group's start past the slots in use (base) to its share of the scan.
+__global__ void moveOverflowing(const std::uint64_t* widths, const std::uint64_t* caps, const std::uint64_t* at,
+                                std::size_t groups, std::uint64_t base, std::uint64_t* start) {
+  const std::size_t g = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  if (g < groups && widths[g] > caps[g]) start[g] = base + at[g];
+}
+
+// Fills again the groups moved by moveOverflowing (whole warps: a group is one), into their new
+// slots; a cell that finds another count than the capped fill's is reported (bad).
+__global__ void refillOverflowing(ConstStateView s, PairListView l, std::size_t cells, std::size_t groups,
+                                  ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
+                                  SphParams p, const std::uint64_t* widths, const std::uint64_t* caps,
+                                  std::uint32_t* slots, BadFlags* bad) {
+  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  const std::size_t g = i / kListGroup;
+  if (i >= cells || g >= groups || widths[g] <= caps[g]) return;
+  const std::size_t c = l.first + i;
+  std::uint64_t slot = listSlot(l, c, 0);
+  const std::uint32_t n = forEachListCandidate(s, c, spec, entries, binStart, p, [&](std::size_t e) {
+    slots[slot] = std::uint32_t(e);
+    slot += kListGroup;
+  });
+  if (n != l.count[i]) markBad(bad, 2, (long long)c);
+}
+
 // gpu.list_walk = "plain": the shared cell update over the list (two loops, fluid and boundary, an id
 // read a neighbour); kept to measure the fused walk against.
 __global__ void interactListedPlain(ConstStateView src, Vec4* res, PairListView l, std::size_t c0, std::size_t c1,
@@ -228,7 +262,7 @@ bool PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
   NGRID_CUDA_CHECK(cudaMemsetAsync(overflow_.get(), 0, sizeof(unsigned), st));
   NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
-  if (slots_.size() < slots) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
+  if (slots_.size() < slots + slots / 32) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
   fillCandidatesCapped<<<blocksFor(groups * kListGroup, kThreads), kThreads, 0, st>>>(
       s, view(), cells_, groups, listSpec, entries, binStart, p, count_.get(), slots_.get(), ref_.get(), widths_.get(),
       total_.get(), overflow_.get());
@@ -239,7 +273,33 @@ bool PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
   NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
   candidates_ = (long long)total;
-  return over == 0;
+  if (!over) return true;
+  // Some groups found more candidates than their room: they move past the slots in use, where the
+  // allocation has room for them, and fill again there; else the build counts and fills anew.
+  if (!need_.size() || need_.size() < groups + 2) {
+    need_.allocate(groups + 2, "pair list: overflowing groups");
+    at_.allocate(groups + 2, "pair list: moved starts");
+  }
+  overflowSlots<<<blocksFor(groups + 1, kThreads), kThreads, 0, st>>>(widths_.get(), caps_.get(), groups, need_.get());
+  NGRID_CUDA_CHECK_LAUNCH("overflowSlots (pair list)");
+  bytes = scanTemp_.size();
+  NGRID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(scanTemp_.get(), bytes, need_.get(), at_.get(), int(groups + 1), st));
+  std::uint64_t extra = 0;
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&extra, at_.get() + groups, sizeof extra, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  if (slots + extra > slots_.size()) return false;
+  moveOverflowing<<<blocksFor(groups, kThreads), kThreads, 0, st>>>(widths_.get(), caps_.get(), at_.get(), groups, slots,
+                                                                   start_.get());
+  NGRID_CUDA_CHECK_LAUNCH("moveOverflowing (pair list)");
+  resetBadFlags(bad_.get(), st);
+  refillOverflowing<<<blocksFor(groups * kListGroup, kThreads), kThreads, 0, st>>>(
+      s, view(), cells_, groups, listSpec, entries, binStart, p, widths_.get(), caps_.get(), slots_.get(), bad_.get());
+  NGRID_CUDA_CHECK_LAUNCH("refillOverflowing (pair list)");
+  const long long wrong = readBadCell(bad_.get(), st);
+  if (wrong >= 0)
+    throw std::logic_error("CUDA pair list: cell " + std::to_string(wrong) + " found other candidates than it counted");
+  ++relocations_;
+  return true;
 }
 
 void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const SphParams& p,
@@ -283,7 +343,7 @@ std::vector<Vec4> PairListGpu::reference(cudaStream_t st) const {
 }
 
 std::size_t PairListGpu::deviceBytes() const {
-  return start_.bytes() + widths_.bytes() + caps_.bytes() + count_.bytes() + slots_.bytes() + ref_.bytes() +
+  return start_.bytes() + widths_.bytes() + caps_.bytes() + need_.bytes() + at_.bytes() + count_.bytes() + slots_.bytes() + ref_.bytes() +
          total_.bytes() + worst_.bytes() + bad_.bytes() + overflow_.bytes() + scanTemp_.bytes();
 }
 
