@@ -2,10 +2,12 @@
 // by work (the cuts by measured work keep the run bit for bit; a heavy floor gets more even work).
 #include <gtest/gtest.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "mpi/collective.hpp"
@@ -197,13 +199,14 @@ double threadMs() {
 }
 
 // The work of each layer of a global state, measured apart from any run: the WCSPH interaction of
-// that layer alone on a CPU backend of this process, its thread CPU time, the least of 5 repeats.
+// that layer alone on a CPU backend of this process, its thread CPU time, the least of 15 repeats
+// (interleaved over the layers, so that a slower spell of a shared core does not favour some layers).
 std::vector<double> layerTimes(const Simulation& sim, const HostState& g) {
   auto b = makeNgridBackend(BackendKind::Cpu, 0);
   b->setParams(sim.params(), sim.stencil());
   b->load(g);
   std::vector<double> t(std::size_t(g.dims.nz), 0.0);
-  for (int rep = 0; rep < 5; ++rep)
+  for (int rep = 0; rep < 15; ++rep)
     for (int k = 0; k < g.dims.nz; ++k) {
       const double t0 = threadMs();
       b->interact(k, k + 1);
@@ -211,6 +214,22 @@ std::vector<double> layerTimes(const Simulation& sim, const HostState& g) {
       if (rep == 0 || ms < t[k]) t[k] = ms;
     }
   b->takeMaxima();
+  return t;
+}
+
+// Rank 0 runs measure() while the other ranks wait without spinning (a barrier polled between
+// sleeps), so that where the ranks share cores (CI: 3 ranks on 2) the measured layers are not
+// slowed by ranks busy-waiting in a collective. Collective; the times on rank 0.
+std::vector<double> measuredOnRootAlone(const Comm& c, const std::function<std::vector<double>()>& measure) {
+  std::vector<double> t;
+  if (c.root()) t = measure();
+  MPI_Request r;
+  MPI_Ibarrier(c.comm, &r);
+  for (int done = 0;;) {
+    MPI_Test(&r, &done, MPI_STATUS_IGNORE);
+    if (done) break;
+    usleep(2000);
+  }
   return t;
 }
 
@@ -232,8 +251,7 @@ TEST(MpiBalance, AHeavyFloorGetsSlabsOfMoreEvenWorkThanParticleBalancedSlabs) {
   Simulation byLayers(sc, balanced(c, "layers"));
   ASSERT_EQ(byParticles.dims(), byWork.dims());
   const HostState g = byParticles.fetch();
-  std::vector<double> t;
-  if (c.root()) t = layerTimes(byParticles, g);
+  std::vector<double> t = measuredOnRootAlone(c, [&] { return layerTimes(byParticles, g); });
   const std::size_t nz = std::size_t(byWork.dims().nz);
   t.resize(nz);
   MPI_Bcast(t.data(), int(nz), MPI_DOUBLE, 0, c.comm);
@@ -265,8 +283,8 @@ TEST(MpiBalance, MeasuredPiecesOfLayersGiveCutsOfMoreEvenWork) {
   const Scene sc = heavyFloorDam();
   Simulation byParticles(sc, balanced(c, "particles"));
   const HostState g = byParticles.fetch();
+  const std::vector<double> t = measuredOnRootAlone(c, [&] { return layerTimes(byParticles, g); });
   if (!c.root()) return;
-  const std::vector<double> t = layerTimes(byParticles, g);
   std::vector<WorkPiece> pieces;
   for (int k = 0; k < g.dims.nz; k += 3) {
     WorkPiece w{k, std::min(g.dims.nz, k + 3), 0.0};
