@@ -212,6 +212,9 @@ struct GpuTuning {
   // The pair list's walk: "fused" (one loop for fluid and boundary particles, each neighbour's kind
   // from its entry, the pair terms' options compiled in) or "plain" (the shared cell update).
   std::string listWalk = "fused";
+  // The CUDA list build fills in one pass into each group's last width and this fraction of it more
+  // (at least 8 candidates a cell when above 0); a group that outgrows it is moved and filled again.
+  double listRoom = 0.125;
   // Rounds of odd-even transposition tried on an unsorted tile of lines before the bitonic network
   // (0: the network only), 0 to kMaxTranspositionRounds.
   int transpositionRounds = kDefaultTranspositionRounds;

@@ -46,7 +46,6 @@ struct PairListStats {
   long long candidates = 0;
   std::size_t bytes = 0;
   long long builds = 0;    // the backend's builds so far (0 where it does not count them)
-  long long recounts = 0;  // of those, one-pass builds (CUDA) that overflowed their room and searched again
   long long relocations = 0;  // one-pass builds (CUDA) that moved overflowing groups and filled them again
 };
 

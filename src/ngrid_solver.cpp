@@ -251,7 +251,6 @@ void NgridSolver::buildSearch() {
     const PairListStats st = b_->pairListStats();
     list_.candidates = st.candidates;
     list_.bytes = st.bytes;
-    list_.recounts = st.recounts;
     list_.relocations = st.relocations;
   }
   b_->stageEnd(kSearch);

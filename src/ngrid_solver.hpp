@@ -29,7 +29,6 @@ struct PairListCounters {
   long long builds = 0, interactions = 0;
   long long candidates = 0;        // listed at the last build (this rank)
   std::size_t bytes = 0;           // the list's (this rank)
-  long long recounts = 0;          // one-pass builds (CUDA) that searched again (this rank)
   long long relocations = 0;       // one-pass builds (CUDA) that moved overflowing groups (this rank)
   double largestDisplacement = 0;  // m: the most a particle moved while a list was walked (over ranks)
 };

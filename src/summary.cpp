@@ -148,13 +148,11 @@ nlohmann::json searchJson(Simulation& sim) {
     const PairListCounters l = sim.ngridSolver()->pairListCounters();
     const double cand = sumOverRanks(sim.comm(), double(l.candidates));
     const double bytes = sumOverRanks(sim.comm(), double(l.bytes));
-    const double recounts = sumOverRanks(sim.comm(), double(l.recounts));  // one-pass builds searched again
-    const double relocations = sumOverRanks(sim.comm(), double(l.relocations));  // ... that moved groups
+    const double relocations = sumOverRanks(sim.comm(), double(l.relocations));  // one-pass builds that moved groups
     const double skin = sim.gridSearch().listSkin, support = sim.params().h, n = double(sim.particles());
     j["pair_list"] = {{"skin", skin},
                       {"reach_m", support * (1.0 + skin)},
                       {"builds", l.builds},
-                      {"builds_recounted", recounts},
                       {"builds_relocated", relocations},
                       {"interactions", l.interactions},
                       {"interactions_per_build", l.builds ? double(l.interactions) / double(l.builds) : 0.0},

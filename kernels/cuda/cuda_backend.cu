@@ -247,6 +247,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     gather_.configure(dev_, t);
     exact_.configure(dev_, t.gather, t.exactKernel);
     list_.setWalk(t.listWalk);
+    list_.setRoom(t.listRoom);
     listWalk_ = t.listWalk;
     order_.allocate(1, "the cross-rank check's flag");
   }

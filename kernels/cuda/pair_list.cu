@@ -3,6 +3,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "kernels/wcsph_cell.hpp"
 #include "pair_list.cuh"
@@ -48,10 +49,11 @@ __global__ void fillCandidates(ConstStateView s, PairListView l, std::size_t cel
   if (n != l.count[i]) markBad(bad, 1, (long long)c);
 }
 
-// The one-pass build: each group's slots from the last build's widths, with room to spare
-// (kOnePassSpare), before the search runs.
-constexpr std::uint32_t kOnePassSpareMin = 8;  // candidates a cell, at least
-__global__ void onePassCapacities(const std::uint64_t* lastWidths, std::size_t groups, std::uint64_t* caps) {
+// The one-pass build: each group's slots from the last build's widths, with room to spare (room of
+// the width, at least kOnePassSpareMin candidates a cell unless room is 0), before the search runs.
+constexpr std::uint32_t kOnePassSpareMin = 8;
+__global__ void onePassCapacities(const std::uint64_t* lastWidths, std::size_t groups, float room,
+                                  std::uint64_t* caps) {
   const std::size_t g = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   if (g > groups) return;
   if (g == groups) {
@@ -59,7 +61,8 @@ __global__ void onePassCapacities(const std::uint64_t* lastWidths, std::size_t g
     return;
   }
   const std::uint64_t widest = lastWidths[g] / kListGroup;
-  const std::uint64_t spare = widest / 8 > kOnePassSpareMin ? widest / 8 : kOnePassSpareMin;
+  std::uint64_t spare = std::uint64_t(ceilf(float(widest) * room));
+  if (room > 0.0f && spare < kOnePassSpareMin) spare = kOnePassSpareMin;
   caps[g] = (widest + spare) * kListGroup;
 }
 
@@ -209,12 +212,12 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
   const bool onePass = groups && widthsFor_ == groups && widthsFirst_ == first_;
   widthsFor_ = 0;  // until this build has written every group's width
   ++builds_;
-  if (onePass && buildOnePass(s, groups, entries, binStart, listSpec, p, st)) {
+  if (onePass) {
+    buildOnePass(s, groups, entries, binStart, listSpec, p, st);
     widthsFor_ = groups;
     widthsFirst_ = first_;
     return;
   }
-  if (onePass) ++recounts_;
   NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
   NGRID_CUDA_CHECK(cudaMemsetAsync(widths_.get(), 0, (groups + 1) * sizeof(std::uint64_t), st));
   const unsigned blocks = blocksFor(groups * kListGroup, kThreads);
@@ -247,12 +250,12 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
   widthsFirst_ = first_;
 }
 
-bool PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries,
+void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries,
                                const std::uint32_t* binStart, const ExactSearchSpec& listSpec, const SphParams& p,
                                cudaStream_t st) {
   if (caps_.size() < groups + 2) caps_.allocate(groups + 2, "pair list: one-pass capacities");
   if (!overflow_.size()) overflow_.allocate(1, "pair list: one-pass overflow");
-  onePassCapacities<<<blocksFor(groups + 1, kThreads), kThreads, 0, st>>>(widths_.get(), groups, caps_.get());
+  onePassCapacities<<<blocksFor(groups + 1, kThreads), kThreads, 0, st>>>(widths_.get(), groups, room_, caps_.get());
   NGRID_CUDA_CHECK_LAUNCH("onePassCapacities (pair list)");
   std::size_t bytes = scanTemp_.size();
   NGRID_CUDA_CHECK(
@@ -273,9 +276,9 @@ bool PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
   NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
   candidates_ = (long long)total;
-  if (!over) return true;
-  // Some groups found more candidates than their room: they move past the slots in use, where the
-  // allocation has room for them, and fill again there; else the build counts and fills anew.
+  if (!over) return;
+  // Some groups found more candidates than their room: they move past the slots in use (the
+  // allocation grown if it has no room for them, the others' slots kept) and fill again there.
   if (!need_.size() || need_.size() < groups + 2) {
     need_.allocate(groups + 2, "pair list: overflowing groups");
     at_.allocate(groups + 2, "pair list: moved starts");
@@ -287,7 +290,14 @@ bool PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   std::uint64_t extra = 0;
   NGRID_CUDA_CHECK(cudaMemcpyAsync(&extra, at_.get() + groups, sizeof extra, cudaMemcpyDeviceToHost, st));
   NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
-  if (slots + extra > slots_.size()) return false;
+  if (slots + extra > slots_.size()) {  // grow, keeping the groups filled in place
+    DeviceArray<std::uint32_t> grown;
+    grown.allocate(slots + extra + (slots + extra) / 8 + 1024, "pair list: candidates");
+    NGRID_CUDA_CHECK(cudaMemcpyAsync(grown.get(), slots_.get(), slots * sizeof(std::uint32_t),
+                                     cudaMemcpyDeviceToDevice, st));
+    NGRID_CUDA_CHECK(cudaStreamSynchronize(st));  // before the old allocation is freed
+    slots_ = std::move(grown);
+  }
   moveOverflowing<<<blocksFor(groups, kThreads), kThreads, 0, st>>>(widths_.get(), caps_.get(), at_.get(), groups, slots,
                                                                    start_.get());
   NGRID_CUDA_CHECK_LAUNCH("moveOverflowing (pair list)");
@@ -299,7 +309,6 @@ bool PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   if (wrong >= 0)
     throw std::logic_error("CUDA pair list: cell " + std::to_string(wrong) + " found other candidates than it counted");
   ++relocations_;
-  return true;
 }
 
 void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const SphParams& p,
@@ -333,6 +342,12 @@ void PairListGpu::setWalk(const std::string& walk) {
   if (walk != "fused" && walk != "plain")
     throw std::invalid_argument("gpu.list_walk must be fused or plain, got \"" + walk + "\"");
   plainWalk_ = walk == "plain";
+}
+
+void PairListGpu::setRoom(double room) {
+  if (!(room >= 0.0 && room <= 4.0))
+    throw std::invalid_argument("gpu.list_room must lie in [0, 4], got " + std::to_string(room));
+  room_ = float(room);
 }
 
 std::vector<Vec4> PairListGpu::reference(cudaStream_t st) const {

@@ -26,26 +26,28 @@ class PairListGpu {
                 cudaStream_t st);
   // The largest squared displacement of a real particle of the listed cells since the build; syncs.
   float displacement2(ConstStateView s, const SphParams& p, cudaStream_t st);
-  PairListStats stats() const { return {candidates_, deviceBytes(), builds_, recounts_, relocations_}; }
+  PairListStats stats() const { return {candidates_, deviceBytes(), builds_, relocations_}; }
   // gpu.list_walk: "fused" (listedInteractionCell, the default) or "plain" (interactionCell).
   void setWalk(const std::string& walk);
+  // gpu.list_room: the one-pass build's room, a fraction of each group's last width (0 to 4).
+  void setRoom(double room);
   std::vector<Vec4> reference(cudaStream_t st) const;  // each listed cell's position at the build; syncs
   std::size_t deviceBytes() const;
 
  private:
   PairListView view() const { return {first_, start_.get(), count_.get(), slots_.get()}; }
   // The fill alone into each group's last width and some room (the search once instead of twice);
-  // groups where a cell found more candidates than its room move past the others and fill again;
-  // false where the allocation has no room for them (the build then counts and fills).
-  bool buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries, const std::uint32_t* binStart,
+  // groups where a cell found more candidates than its room move past the others and fill again.
+  void buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries, const std::uint32_t* binStart,
                     const ExactSearchSpec& listSpec, const SphParams& p, cudaStream_t st);
 
   std::size_t first_ = 0, cells_ = 0;
   long long candidates_ = 0;
-  long long builds_ = 0, recounts_ = 0;  // builds, and one-pass builds that had to count and fill again
-  long long relocations_ = 0;            // one-pass builds that moved overflowing groups and filled them again
+  long long builds_ = 0;
+  long long relocations_ = 0;  // one-pass builds that moved overflowing groups and filled them again
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
   bool plainWalk_ = false;
+  float room_ = 0.125f;
   DeviceArray<std::uint64_t> start_;       // per group, the total at [groups]
   DeviceArray<std::uint64_t> widths_;      // per group, 32 times its longest list
   DeviceArray<std::uint64_t> caps_;        // per group, the one-pass build's slots

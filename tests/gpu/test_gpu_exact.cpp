@@ -104,6 +104,8 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
         // With the list: both walks. Without: gpu.gather, and the exact grid's kernel for "tiled" (the
         // flattened queues too).
         std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.list_walk=plain"}};
+        if (!skin.empty() && list)  // no room in the one-pass build: groups outgrow it and are moved
+          kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0"});
         if (!list)
           kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.exact_kernel=flat"}, {"gpu.gather=tiled1"},
                      {"gpu.gather=tiled4"}, {"gpu.gather=direct"}};
@@ -119,7 +121,7 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
           if (list) {
             const PairListCounters lc = cpu.ngridSolver()->pairListCounters(), lg = gpu.ngridSolver()->pairListCounters();
             EXPECT_EQ(lg.builds, lc.builds);
-            if (!skin.empty()) EXPECT_LT(lg.recounts, lg.builds - 1);  // the thin skin: most builds took one pass
+            if (sets.back() == "gpu.list_room=0") EXPECT_GT(lg.relocations, 0);
           }
         }
       }
