@@ -178,12 +178,13 @@ def compare(run_dir, scene_path, exp_path, dp=None, smoke=False):
     }
     figures["probe_dt_s"] = probe_dt
     # the lattice's water column against the experiment's 1.228 x 1.0 x 0.55 m: at a dp that does not
-    # divide the column the lattice holds less water (ngrid fills floor(L / dp) points per axis)
+    # divide the column the lattice holds more or less water (ngrid fills round(L / dp) points per
+    # axis, src/setup.cpp latticeCount)
     n_fluid = summary.get("fluid_particles")
     if n_fluid and dp:
         vol = n_fluid * dp ** 3
         rel = vol / WATER_VOLUME_M3 - 1.0
-        ext = [math.floor((b - a) / dp + 1e-6) * dp for a, b in zip(*WATER_BLOCK)]
+        ext = [math.floor((b - a) / dp + 0.5) * dp for a, b in zip(*WATER_BLOCK)]
         figures["water_column"] = {"volume_m3": vol, "nominal_m3": WATER_VOLUME_M3, "rel_error": rel,
                                    "lattice_extent_m": ext}
         if abs(rel) > 0.005:

@@ -147,7 +147,7 @@ def fake_spheric2(scene, out, rng):
             y = pscale * y + rng.normal(0.0, 50.0, t.size)
         cols[n] = np.zeros_like(t) if dry else y
     dp = float(scene["physics"]["spacing"])
-    n_fluid = math.prod(math.floor(L / dp + 1e-6) for L in (1.228, 1.0, 0.55))   # the engine's lattice rule
+    n_fluid = math.prod(math.floor(L / dp + 0.5) for L in (1.228, 1.0, 0.55))   # the engine's lattice rule
     n_bound = int(4 * 11.66 / dp ** 2)
     ts = np.arange(0.0, t_end + 1e-9, float(run.get("output_interval", 0.05)))
     pe0 = n_fluid * 1000 * dp ** 3 * 9.81 * 0.275
