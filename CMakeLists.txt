@@ -132,6 +132,12 @@ if(NOT NGRID_GIT_COMMIT)
 elseif(NGRID_GIT_DIRTY)
   set(NGRID_GIT_COMMIT "${NGRID_GIT_COMMIT}-dirty")
 endif()
+# A copy of the tree whose git metadata is not its own (the card's: bench/race/stamp_commit.sh writes
+# the commit beside it) names its commit here; it replaces what git says.
+set(NGRID_COMMIT "" CACHE STRING "the commit provenance records, where the tree's git metadata is not its own")
+if(NGRID_COMMIT)
+  set(NGRID_GIT_COMMIT "${NGRID_COMMIT}")
+endif()
 foreach(f NGRID_HAVE_CUDA NGRID_HAVE_NCCL NGRID_HAVE_HDF5 NGRID_REPRODUCIBLE)
   if(${f})
     set(${f}_BOOL true)

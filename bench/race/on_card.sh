@@ -15,7 +15,8 @@
 #           (default 70) steps of the default search at NCU_DP, summed by kernel (bench/race/kernel_times.py)
 #   valid   SPHERIC 2 at each of VALID_DPS (default 0.02) with each of VALID_SEARCHES (default "grid
 #           uniform"; grid-X, gridk-X too), the whole 6 s (validation/run.sh spheric2; probes, summary, result JSON kept)
-# Carry .device and .peer (../shared/peer). Logs go under $OUT, the table last.
+# Carry .device and .peer (../shared/peer); run bench/race/stamp_commit.sh here first, so that the
+# builds record the commit. Logs go under $OUT, the table last.
 set -u
 deadline=$(( $(date +%s) + ${1:-560} ))
 phases=${2:-build tests race ncu}
@@ -34,6 +35,9 @@ for ph in $phases; do
   case $ph in
     build)
       common=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DNGRID_CUDA=ON -DCMAKE_CUDA_ARCHITECTURES=90 -DNGRID_VTK=OFF)
+      # The commit the builds record (bench/race/stamp_commit.sh, run before the call): the card's copy
+      # of the tree carries stale git metadata.
+      [[ -s $root/.device/commit ]] && common+=("-DNGRID_COMMIT=$(head -c 64 "$root/.device/commit")")
       t0=$(date +%s)
       (cmake -S "$root" -B $fast "${common[@]}" >$O/cmake_fast.log 2>&1 && ninja -C $fast -j10 ngrid ngrid_gpu_tests >$O/build_fast.log 2>&1) &
       (cmake -S "$root" -B $repro "${common[@]}" -DNGRID_REPRODUCIBLE=ON >$O/cmake_repro.log 2>&1 &&
