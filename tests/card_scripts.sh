@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The scripts of a device call (bench/gpu/run_gpu_tests.sh, bench/gpu/run_bench.sh,
+# The scripts of a device call (bench/gpu/run_gpu_tests.sh, bench/gpu/run_bench.sh, bench/race/on_card.sh,
 # bench/race/run_race.sh, validation/run_on_card.sh, jobs/card_session.sh) cannot run here (no
 # GPU); what can is checked so that they do not rot: they parse, --help and bad arguments behave,
 # a dry run prints the commands a call would run and writes nothing, and a real run with a stand-in
@@ -19,6 +19,17 @@ for s in "${scripts[@]}" jobs/card_session.sh; do
   bash -n "$repo/$s" || fail "$s does not parse"
 done
 python3 -c "import ast, sys; ast.parse(open(sys.argv[1]).read())" "$repo/jobs/card_summary.py" || fail "jobs/card_summary.py does not parse"
+for s in bench/race/on_card.sh bench/race/stamp_commit.sh bench/race/search_codes.sh; do
+  bash -n "$repo/$s" || fail "$s does not parse"
+done
+# on_card.sh's ncutime table: ncu's per-launch durations summed by kernel, units and namespaces read.
+printf '%s\n' '"ID","Kernel Name","Metric Name","Metric Unit","Metric Value"' \
+  '"0","void <unnamed>::interactListedFused<1, 0, 1>(ngrid::ConstStateView, Vec4 *)","gpu__time_duration.sum","usecond","1,500.0"' \
+  '"1","void <unnamed>::interactListedFused<1, 0, 1>(ngrid::ConstStateView, Vec4 *)","gpu__time_duration.sum","msecond","0.5"' \
+  '"2","fillCandidates(ngrid::ConstStateView)","gpu__time_duration.sum","nsecond","4000000"' >"$work/ncu.csv"
+table=$(python3 "$repo/bench/race/kernel_times.py" "$work/ncu.csv" 10) || fail "kernel_times.py exits $?"
+[[ $table == *"| interactListedFused | 2 | 2.000 | 0.2000 |"* && $table == *"| fillCandidates | 1 | 4.000 |"* ]] ||
+  fail "kernel_times.py's table: $table"
 
 # --help exits 0 and names the common options; a bad argument or budget exits 2 and writes nothing.
 for s in "${scripts[@]}"; do
