@@ -118,15 +118,20 @@ TEST(Choices, TheSceneReadsEachChoiceThroughItsTable) {
   EXPECT_EQ(def.format, OutputFormat::Vtk);
   EXPECT_EQ(def.gpuGather, GpuGather::Tiled);
   EXPECT_EQ(def.exactKernel, ExactKernel::Queued);
+  EXPECT_EQ(def.listWalk, ListWalk::Fused);
+  EXPECT_EQ(def.listRoom, 0.125);
   const Scene set = defaultScene({"physics.kernel=cubic", "physics.viscosity_model=laminar",
                                   "physics.density_diffusion_term=fourtakas_full", "output.format=hdf5",
-                                  "gpu.gather=tiled4", "gpu.exact_kernel=flat"});
+                                  "gpu.gather=tiled4", "gpu.exact_kernel=flat", "gpu.list_walk=plain",
+                                  "gpu.list_room=0.5"});
   EXPECT_EQ(set.kernel, kKernelCubic);
   EXPECT_EQ(set.viscosityModel, kViscosityLaminar);
   EXPECT_EQ(set.diffusionTerm, kDiffusionFourtakasFull);
   EXPECT_EQ(set.format, OutputFormat::Hdf5);
   EXPECT_EQ(set.gpuGather, GpuGather::Tiled4);
   EXPECT_EQ(set.exactKernel, ExactKernel::Flat);
+  EXPECT_EQ(set.listWalk, ListWalk::Plain);
+  EXPECT_EQ(set.listRoom, 0.5);
   EXPECT_EQ(defaultScene({"physics.model=mueller"}).model, kModelMueller);
 }
 
@@ -139,6 +144,10 @@ TEST(Choices, ASceneNamesTheKeyAndEveryKnownValue) {
             "scene <default dam break>: output.format must be one of vtk, hdf5, none; got \"vtu\"");
   EXPECT_EQ(sceneError({"gpu.exact_kernel=fast"}),
             "scene <default dam break>: gpu.exact_kernel must be one of queued, flat; got \"fast\"");
+  EXPECT_EQ(sceneError({"gpu.list_walk=fast"}),
+            "scene <default dam break>: gpu.list_walk must be one of fused, plain; got \"fast\"");
+  EXPECT_NE(sceneError({"gpu.list_room=5"}).find("gpu.list_room"), std::string::npos);
+  EXPECT_NE(sceneError({"gpu.list_room=-0.1"}).find("gpu.list_room"), std::string::npos);
   EXPECT_EQ(sceneError({"gpu.gather=tiled2"}),
             "scene <default dam break>: gpu.gather must be one of tiled, tiled1, tiled4, direct; got \"tiled2\"");
   EXPECT_EQ(sceneError({"physics.viscosity_model=Laminar"}),
