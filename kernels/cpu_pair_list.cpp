@@ -13,10 +13,7 @@ namespace ngrid::cpu {
 void buildPairList(ConstStateView s, GridDims g, const ExactSearch& x, const ExactSearchSpec& listSpec, int k0,
                    int k1, const SphParams& p, PairList& l) {
   const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
-  if (layer * std::size_t(g.nz) > kListMaxCells)
-    throw std::invalid_argument("pair list: the grid's " + std::to_string(layer * std::size_t(g.nz)) +
-                                " cells exceed the list's " + std::to_string(kListMaxCells) +
-                                " (set grid.list_skin = 0, or use more ranks)");
+  requireListFits(g, "pair list");
   l.first = layer * std::size_t(k0);
   l.cells = layer * std::size_t(k1 - k0);
   const std::size_t groups = (l.cells + kListGroup - 1) / kListGroup;

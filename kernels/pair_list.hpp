@@ -21,6 +21,8 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 
 #include "exact_search.hpp"
 #include "hd.hpp"
@@ -37,6 +39,14 @@ constexpr std::uint32_t kListCell = 0x7fffffffu;      // an entry's cell
 // The most cells a list can name (the flag takes an entry's top bit).
 constexpr std::size_t kListMaxCells = std::size_t(kListCell) + 1;
 
+// Refuses a grid of more cells than an entry can name (both backends' builds).
+inline void requireListFits(const GridDims& g, const char* who) {
+  if (g.cells() > kListMaxCells)
+    throw std::invalid_argument(std::string(who) + ": the grid's " + std::to_string(g.cells()) +
+                                " cells exceed the list's " + std::to_string(kListMaxCells) +
+                                " (set grid.list_skin = 0, or use more ranks)");
+}
+
 NGRID_HD std::uint32_t listEntry(std::size_t cell, bool boundary) {
   return std::uint32_t(cell) | (boundary ? kListBoundary : 0u);
 }
@@ -45,7 +55,6 @@ NGRID_HD std::uint32_t listEntry(std::size_t cell, bool boundary) {
 struct PairListStats {
   long long candidates = 0;
   std::size_t bytes = 0;
-  long long builds = 0;    // the backend's builds so far (0 where it does not count them)
   long long relocations = 0;  // one-pass builds (CUDA) that moved overflowing groups and filled them again
 };
 

@@ -248,7 +248,6 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     exact_.configure(dev_, t.gather, t.exactKernel);
     list_.setWalk(t.listWalk);
     list_.setRoom(t.listRoom);
-    listWalk_ = t.listWalk;
     order_.allocate(1, "the cross-rank check's flag");
   }
   ~CudaNgrid() override { cudaSetDevice(dev_.index); }
@@ -257,7 +256,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     std::string what = exactOn_ ? exact_.describe() : gather_.describe();
     if (exactOn_ && search_.listSkin > 0)
       what = "exact grid, pair list (skin " + std::to_string(search_.listSkin).substr(0, 4) + "), a thread per cell, " +
-             listWalk_ + " walk";
+             list_.walk() + " walk";
     return dev_.describe(("ngrid: " + what).c_str());
   }
 
@@ -467,7 +466,6 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   bool exactOn_ = false;
   GridSearch search_;
   PairListGpu list_;
-  std::string listWalk_;
   bool listBuilt_ = false;
   DeviceArray<float> extents_;
   SphParams p_{};

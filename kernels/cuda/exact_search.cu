@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "exact_search.cuh"
+#include "scan_total.cuh"
 #include "kernels/cell_update.hpp"
 #include "kernels/wcsph_cell.hpp"
 #include "wcsph_steps.cuh"
@@ -499,12 +500,7 @@ void ExactGather::build(ConstStateView s, GridDims g, const SphParams& p, cudaSt
   reserve(bricks, 0);
   countEntries<<<blocksFor(bricks + 1, kBuildThreads), kBuildThreads, 0, st>>>(s, g, bricks, spec_, p, counts_.get());
   NGRID_CUDA_CHECK_LAUNCH("countEntries");
-  std::size_t bytes = scanTemp_.size();
-  NGRID_CUDA_CHECK(
-      cub::DeviceScan::ExclusiveSum(scanTemp_.get(), bytes, counts_.get(), offsets_.get(), int(bricks + 1), st));
-  std::uint32_t total = 0;
-  NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, offsets_.get() + bricks, sizeof total, cudaMemcpyDeviceToHost, st));
-  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  const std::uint32_t total = scanWithTotal(scanTemp_, counts_.get(), offsets_.get(), bricks + 1, st);
   entries_ = total;
   reserve(bricks, total);
   if (total) {

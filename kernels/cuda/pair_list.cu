@@ -7,6 +7,7 @@
 
 #include "kernels/wcsph_cell.hpp"
 #include "pair_list.cuh"
+#include "scan_total.cuh"
 #include "wcsph_steps.cuh"
 
 namespace ngrid::cuda {
@@ -68,7 +69,7 @@ __global__ void onePassCapacities(const std::uint64_t* lastWidths, std::size_t g
 
 // One search a cell: its candidates into the slots its group has (start from onePassCapacities), its
 // count, the group's width for the next build and, where a cell has more candidates than its group
-// has room for, *overflow (the build then counts and fills again).
+// has room for, *overflow (the build then moves that group and fills it again, refillOverflowing).
 __global__ void fillCandidatesCapped(ConstStateView s, PairListView l, std::size_t cells, std::size_t groups,
                                      ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
                                      SphParams p, std::uint32_t* count, std::uint32_t* slots, Vec4* ref,
@@ -185,6 +186,7 @@ __global__ void maxDisplacement(ConstStateView s, std::size_t first, std::size_t
 
 void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries, const std::uint32_t* binStart,
                         const ExactSearchSpec& listSpec, int k0, int k1, const SphParams& p, cudaStream_t st) {
+  requireListFits(g, "CUDA pair list");
   const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
   first_ = layer * std::size_t(k0);
   cells_ = layer * std::size_t(k1 - k0);
@@ -205,19 +207,17 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
     worst_.allocate(1, "pair list: displacement");
     bad_.allocate(1, "pair list: check");
   }
-  if (layer * std::size_t(g.nz) > kListMaxCells)
-    throw std::invalid_argument("CUDA pair list: the grid's " + std::to_string(layer * std::size_t(g.nz)) +
-                                " cells exceed the list's " + std::to_string(kListMaxCells) +
-                                " (set grid.list_skin = 0, or use more ranks)");
   const bool onePass = groups && widthsFor_ == groups && widthsFirst_ == first_;
   widthsFor_ = 0;  // until this build has written every group's width
-  ++builds_;
-  if (onePass) {
-    buildOnePass(s, groups, entries, binStart, listSpec, p, st);
-    widthsFor_ = groups;
-    widthsFirst_ = first_;
-    return;
-  }
+  if (onePass) buildOnePass(s, groups, entries, binStart, listSpec, p, st);
+  else buildCounted(s, groups, entries, binStart, listSpec, p, st);
+  widthsFor_ = groups;  // widths_ holds this build's widths: the next build may take one pass
+  widthsFirst_ = first_;
+}
+
+void PairListGpu::buildCounted(ConstStateView s, std::size_t groups, const SearchEntry* entries,
+                               const std::uint32_t* binStart, const ExactSearchSpec& listSpec, const SphParams& p,
+                               cudaStream_t st) {
   NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
   NGRID_CUDA_CHECK(cudaMemsetAsync(widths_.get(), 0, (groups + 1) * sizeof(std::uint64_t), st));
   const unsigned blocks = blocksFor(groups * kListGroup, kThreads);
@@ -226,15 +226,10 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
                                                  widths_.get(), total_.get());
     NGRID_CUDA_CHECK_LAUNCH("countCandidates (pair list)");
   }
-  // The groups' starts, and at [groups] the slots in all.
-  std::size_t bytes = scanTemp_.size();
-  NGRID_CUDA_CHECK(
-      cub::DeviceScan::ExclusiveSum(scanTemp_.get(), bytes, widths_.get(), start_.get(), int(groups + 1), st));
-  std::uint64_t slots = 0;
-  unsigned long long total = 0;
-  NGRID_CUDA_CHECK(cudaMemcpyAsync(&slots, start_.get() + groups, sizeof slots, cudaMemcpyDeviceToHost, st));
+  unsigned long long total = 0;  // read back by the scan's synchronisation
   NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
-  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  // The groups' starts, and at [groups] the slots in all.
+  const std::uint64_t slots = scanWithTotal(scanTemp_, widths_.get(), start_.get(), groups + 1, st);
   candidates_ = (long long)total;
   if (slots_.size() < slots) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
   resetBadFlags(bad_.get(), st);
@@ -246,8 +241,6 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
   const long long wrong = readBadCell(bad_.get(), st);
   if (wrong >= 0)
     throw std::logic_error("CUDA pair list: cell " + std::to_string(wrong) + " found other candidates than it counted");
-  widthsFor_ = groups;  // widths_ holds this build's widths: the next build may take one pass
-  widthsFirst_ = first_;
 }
 
 void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries,
@@ -257,14 +250,9 @@ void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   if (!overflow_.size()) overflow_.allocate(1, "pair list: one-pass overflow");
   onePassCapacities<<<blocksFor(groups + 1, kThreads), kThreads, 0, st>>>(widths_.get(), groups, room_, caps_.get());
   NGRID_CUDA_CHECK_LAUNCH("onePassCapacities (pair list)");
-  std::size_t bytes = scanTemp_.size();
-  NGRID_CUDA_CHECK(
-      cub::DeviceScan::ExclusiveSum(scanTemp_.get(), bytes, caps_.get(), start_.get(), int(groups + 1), st));
-  std::uint64_t slots = 0;
-  NGRID_CUDA_CHECK(cudaMemcpyAsync(&slots, start_.get() + groups, sizeof slots, cudaMemcpyDeviceToHost, st));
+  const std::uint64_t slots = scanWithTotal(scanTemp_, caps_.get(), start_.get(), groups + 1, st);
   NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
   NGRID_CUDA_CHECK(cudaMemsetAsync(overflow_.get(), 0, sizeof(unsigned), st));
-  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
   if (slots_.size() < slots + slots / 32) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
   fillCandidatesCapped<<<blocksFor(groups * kListGroup, kThreads), kThreads, 0, st>>>(
       s, view(), cells_, groups, listSpec, entries, binStart, p, count_.get(), slots_.get(), ref_.get(), widths_.get(),
@@ -279,17 +267,13 @@ void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   if (!over) return;
   // Some groups found more candidates than their room: they move past the slots in use (the
   // allocation grown if it has no room for them, the others' slots kept) and fill again there.
-  if (!need_.size() || need_.size() < groups + 2) {
+  if (need_.size() < groups + 2) {
     need_.allocate(groups + 2, "pair list: overflowing groups");
     at_.allocate(groups + 2, "pair list: moved starts");
   }
   overflowSlots<<<blocksFor(groups + 1, kThreads), kThreads, 0, st>>>(widths_.get(), caps_.get(), groups, need_.get());
   NGRID_CUDA_CHECK_LAUNCH("overflowSlots (pair list)");
-  bytes = scanTemp_.size();
-  NGRID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(scanTemp_.get(), bytes, need_.get(), at_.get(), int(groups + 1), st));
-  std::uint64_t extra = 0;
-  NGRID_CUDA_CHECK(cudaMemcpyAsync(&extra, at_.get() + groups, sizeof extra, cudaMemcpyDeviceToHost, st));
-  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  const std::uint64_t extra = scanWithTotal(scanTemp_, need_.get(), at_.get(), groups + 1, st);
   if (slots + extra > slots_.size()) {  // grow, keeping the groups filled in place
     DeviceArray<std::uint32_t> grown;
     grown.allocate(slots + extra + (slots + extra) / 8 + 1024, "pair list: candidates");

@@ -26,9 +26,10 @@ class PairListGpu {
                 cudaStream_t st);
   // The largest squared displacement of a real particle of the listed cells since the build; syncs.
   float displacement2(ConstStateView s, const SphParams& p, cudaStream_t st);
-  PairListStats stats() const { return {candidates_, deviceBytes(), builds_, relocations_}; }
+  PairListStats stats() const { return {candidates_, deviceBytes(), relocations_}; }
   // gpu.list_walk: "fused" (listedInteractionCell, the default) or "plain" (interactionCell).
   void setWalk(const std::string& walk);
+  std::string walk() const { return plainWalk_ ? "plain" : "fused"; }
   // gpu.list_room: the one-pass build's room, a fraction of each group's last width (0 to 4).
   void setRoom(double room);
   std::vector<Vec4> reference(cudaStream_t st) const;  // each listed cell's position at the build; syncs
@@ -36,6 +37,9 @@ class PairListGpu {
 
  private:
   PairListView view() const { return {first_, start_.get(), count_.get(), slots_.get()}; }
+  // The first build (and one after the groups changed): a count, the groups' starts, a fill.
+  void buildCounted(ConstStateView s, std::size_t groups, const SearchEntry* entries, const std::uint32_t* binStart,
+                    const ExactSearchSpec& listSpec, const SphParams& p, cudaStream_t st);
   // The fill alone into each group's last width and some room (the search once instead of twice);
   // groups where a cell found more candidates than its room move past the others and fill again.
   void buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries, const std::uint32_t* binStart,
@@ -43,7 +47,6 @@ class PairListGpu {
 
   std::size_t first_ = 0, cells_ = 0;
   long long candidates_ = 0;
-  long long builds_ = 0;
   long long relocations_ = 0;  // one-pass builds that moved overflowing groups and filled them again
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
   bool plainWalk_ = false;
