@@ -5,26 +5,38 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace ngrid {
 
 namespace {
 
-// Whether a fluid particle at x has crossed a boundary of the scene.
-bool crossed(const Vec4& x, const Scene& sc) {
-  static const char* lower[3] = {"x-", "y-", "z-"};
-  static const char* upper[3] = {"x+", "y+", "z+"};
-  const double v[3] = {x.x, x.y, x.z};
-  for (const std::string& f : sc.boundaryFaces)
-    for (int a = 0; a < 3; ++a) {
-      if (f == lower[a] && v[a] < sc.boxMin[a]) return true;
-      if (f == upper[a] && v[a] > sc.boxMax[a]) return true;
-    }
-  for (const SolidBlock& b : sc.solids)
-    if (v[0] > b.min[0] && v[0] < b.max[0] && v[1] > b.min[1] && v[1] < b.max[1] && v[2] > b.min[2] && v[2] < b.max[2])
-      return true;
-  return false;
-}
+// The walls a fluid particle may not cross: the scene's boundary faces as planes and its solid
+// blocks, read once per call (not a string compare per particle and face).
+struct Walls {
+  bool lower[3] = {false, false, false}, upper[3] = {false, false, false};
+  const Scene& scene;
+  explicit Walls(const Scene& sc) : scene(sc) {
+    static const char* lowerName[3] = {"x-", "y-", "z-"};
+    static const char* upperName[3] = {"x+", "y+", "z+"};
+    for (const std::string& f : sc.boundaryFaces)
+      for (int a = 0; a < 3; ++a) {
+        lower[a] = lower[a] || f == lowerName[a];
+        upper[a] = upper[a] || f == upperName[a];
+      }
+  }
+  // Whether a fluid particle at x has crossed one of them.
+  bool crossed(const Vec4& x) const {
+    const double v[3] = {x.x, x.y, x.z};
+    for (int a = 0; a < 3; ++a)
+      if ((lower[a] && v[a] < scene.boxMin[a]) || (upper[a] && v[a] > scene.boxMax[a])) return true;
+    for (const SolidBlock& b : scene.solids)
+      if (v[0] > b.min[0] && v[0] < b.max[0] && v[1] > b.min[1] && v[1] < b.max[1] && v[2] > b.min[2] &&
+          v[2] < b.max[2])
+        return true;
+    return false;
+  }
+};
 
 }  // namespace
 
@@ -36,6 +48,8 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
   double sum = 0, sum2 = 0;
   long long n = 0;
   const double m = p.mass;
+  const bool walls = scene && scene->model == kModelWcsph;
+  const std::optional<Walls> w = walls ? std::optional<Walls>(std::in_place, *scene) : std::nullopt;
   for (std::size_t c = 0; c < s.size(); ++c) {
     if (isExcluded(s.id[c])) ++d.excluded;  // out of the sums: DualSPHysics leaves its excluded particles out too
     if (s.id[c] >= p.nFluid) continue;  // boundary particles, fillers and excluded particles
@@ -52,7 +66,7 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
     d.densityMax = std::max(d.densityMax, double(v.w));
     d.maxPosition = {std::max(d.maxPosition[0], double(x.x)), std::max(d.maxPosition[1], double(x.y)),
                      std::max(d.maxPosition[2], double(x.z))};
-    if (scene && scene->model == kModelWcsph && crossed(x, *scene)) ++d.escaped;
+    if (w && w->crossed(x)) ++d.escaped;
     sum += v.w;
     sum2 += double(v.w) * v.w;
     ++n;
