@@ -212,6 +212,9 @@ struct GpuTuning {
   // The pair list's walk: "fused" (one loop for fluid and boundary particles, each neighbour's kind
   // from its entry, the pair terms' options compiled in) or "plain" (the shared cell update).
   std::string listWalk = "fused";
+  // The CUDA search of the list's candidates: "warp" (a warp's 32 cells share one search) or
+  // "thread" (each cell its own, as the CPU does); the same list.
+  std::string listBuild = "warp";
   // The CUDA list build fills in one pass into each group's last width and this fraction of it more
   // (at least 8 candidates a cell when above 0); a group that outgrows it is moved and filled again.
   double listRoom = 0.125;

@@ -69,6 +69,11 @@ constexpr Choice<ListWalk> kListWalks[] = {
     {ListWalk::Plain, "plain", "the shared cell update over the list (an id read a neighbour)"},
 };
 
+constexpr Choice<ListBuild> kListBuilds[] = {
+    {ListBuild::Warp, "warp", "a warp's 32 cells share one search: each entry and particle near their box read once and shuffled round"},
+    {ListBuild::Thread, "thread", "each cell searches its own window (forEachListCandidate, as the CPU does)"},
+};
+
 constexpr ChoiceTable<PhysicsModel> kModelTable{kModels};
 constexpr ChoiceTable<KernelKind> kKernelTable{kKernels};
 constexpr ChoiceTable<ViscosityModel> kViscosityTable{kViscosities};
@@ -81,6 +86,7 @@ constexpr ChoiceTable<OutputFormat> kFormatTable{kFormats};
 constexpr ChoiceTable<GpuGather> kGatherTable{kGathers};
 constexpr ChoiceTable<ExactKernel> kExactKernelTable{kExactKernels};
 constexpr ChoiceTable<ListWalk> kListWalkTable{kListWalks};
+constexpr ChoiceTable<ListBuild> kListBuildTable{kListBuilds};
 
 }  // namespace
 
@@ -96,5 +102,6 @@ const ChoiceTable<OutputFormat>& choicesOf(OutputFormat) { return kFormatTable; 
 const ChoiceTable<GpuGather>& choicesOf(GpuGather) { return kGatherTable; }
 const ChoiceTable<ExactKernel>& choicesOf(ExactKernel) { return kExactKernelTable; }
 const ChoiceTable<ListWalk>& choicesOf(ListWalk) { return kListWalkTable; }
+const ChoiceTable<ListBuild>& choicesOf(ListBuild) { return kListBuildTable; }
 
 }  // namespace ngrid

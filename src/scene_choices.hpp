@@ -24,6 +24,8 @@ enum class GpuGather { Tiled, Tiled1, Tiled4, Direct };
 enum class ExactKernel { Queued, Flat };
 // gpu.list_walk: the CUDA walk of the exact grid's pair list (its GpuTuning::listWalk takes the name).
 enum class ListWalk { Fused, Plain };
+// gpu.list_build: the CUDA search of the pair list's candidates (its GpuTuning::listBuild takes the name).
+enum class ListBuild { Warp, Thread };
 
 const ChoiceTable<PhysicsModel>& choicesOf(PhysicsModel);      // physics.model
 const ChoiceTable<KernelKind>& choicesOf(KernelKind);          // physics.kernel
@@ -37,5 +39,6 @@ const ChoiceTable<OutputFormat>& choicesOf(OutputFormat);      // output.format
 const ChoiceTable<GpuGather>& choicesOf(GpuGather);            // gpu.gather
 const ChoiceTable<ExactKernel>& choicesOf(ExactKernel);        // gpu.exact_kernel
 const ChoiceTable<ListWalk>& choicesOf(ListWalk);              // gpu.list_walk
+const ChoiceTable<ListBuild>& choicesOf(ListBuild);            // gpu.list_build
 
 }  // namespace ngrid

@@ -128,6 +128,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     tuning.gather = nameOf(scene_.gpuGather);
     tuning.exactKernel = nameOf(scene_.exactKernel);
     tuning.listWalk = nameOf(scene_.listWalk);
+    tuning.listBuild = nameOf(scene_.listBuild);
     tuning.listRoom = scene_.listRoom;
     tuning.transpositionRounds = scene_.gpuSortRounds;
     std::unique_ptr<NgridBackend> backend = makeNgridBackend(kind, device, tuning);

@@ -247,6 +247,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     gather_.configure(dev_, t);
     exact_.configure(dev_, t.gather, t.exactKernel);
     list_.setWalk(t.listWalk);
+    list_.setBuild(t.listBuild);
     list_.setRoom(t.listRoom);
     order_.allocate(1, "the cross-rank check's flag");
   }
@@ -255,8 +256,8 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   std::string device() const override {
     std::string what = exactOn_ ? exact_.describe() : gather_.describe();
     if (exactOn_ && search_.listSkin > 0)
-      what = "exact grid, pair list (skin " + std::to_string(search_.listSkin).substr(0, 4) + "), a thread per cell, " +
-             list_.walk() + " walk";
+      what = "exact grid, pair list (skin " + std::to_string(search_.listSkin).substr(0, 4) + "), built a " +
+             list_.buildKind() + " at a time, walked a thread per cell, " + list_.walk() + " walk";
     return dev_.describe(("ngrid: " + what).c_str());
   }
 

@@ -8,6 +8,7 @@
 #include "kernels/wcsph_cell.hpp"
 #include "pair_list.cuh"
 #include "scan_total.cuh"
+#include "warp_candidates.cuh"
 #include "wcsph_steps.cuh"
 
 namespace ngrid::cuda {
@@ -16,17 +17,25 @@ namespace {
 constexpr unsigned kThreads = 128;  // a multiple of 32: a warp is one group of the list
 constexpr unsigned kFull = 0xffffffffu;
 
+// Cell c's candidates, put in order (every lane of the warp calls it; none for !valid): a warp's
+// search shared (warp_candidates.cuh) or each cell's own (forEachListCandidate).
+template <class Put>
+__device__ std::uint32_t listCandidates(bool warp, ConstStateView s, std::size_t c, bool valid, std::uint32_t nx,
+                                        const ExactSearchSpec& spec, const SearchEntry* entries,
+                                        const std::uint32_t* binStart, const SphParams& p, Put&& put) {
+  if (warp) return warpListCandidates(s, c, valid, nx, spec, entries, binStart, p, put);
+  return valid ? forEachListCandidate(s, c, spec, entries, binStart, p, put) : 0u;
+}
+
 // Each cell's count, each group's slots (32 times its longest list) and the total.
 __global__ void countCandidates(ConstStateView s, std::size_t first, std::size_t cells, std::size_t groups,
-                                ExactSearchSpec spec,
+                                bool warp, std::uint32_t nx, ExactSearchSpec spec,
                                 const SearchEntry* entries, const std::uint32_t* binStart, SphParams p,
                                 std::uint32_t* count, std::uint64_t* groupSlots, unsigned long long* total) {
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  std::uint32_t n = 0;
-  if (i < cells) {
-    n = forEachListCandidate(s, first + i, spec, entries, binStart, p, [](std::size_t) {});
-    count[i] = n;
-  }
+  const std::uint32_t n =
+      listCandidates(warp, s, first + i, i < cells, nx, spec, entries, binStart, p, [](std::uint32_t) {});
+  if (i < cells) count[i] = n;
   const unsigned widest = __reduce_max_sync(kFull, n);
   const unsigned sum = __reduce_add_sync(kFull, n);
   if ((threadIdx.x & 31u) == 0 && i / kListGroup < groups) {
@@ -35,19 +44,19 @@ __global__ void countCandidates(ConstStateView s, std::size_t first, std::size_t
   }
 }
 
-__global__ void fillCandidates(ConstStateView s, PairListView l, std::size_t cells, ExactSearchSpec spec,
-                               const SearchEntry* entries, const std::uint32_t* binStart, SphParams p,
-                               std::uint32_t* slots, Vec4* ref, BadFlags* bad) {
+__global__ void fillCandidates(ConstStateView s, PairListView l, std::size_t cells, bool warp, std::uint32_t nx,
+                               ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
+                               SphParams p, std::uint32_t* slots, Vec4* ref, BadFlags* bad) {
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (i >= cells) return;
+  const bool valid = i < cells;
   const std::size_t c = l.first + i;
-  ref[i] = listReference(s, c, p);
-  std::uint64_t slot = listSlot(l, c, 0);
-  const std::uint32_t n = forEachListCandidate(s, c, spec, entries, binStart, p, [&](std::size_t j) {
-    slots[slot] = std::uint32_t(j);
+  if (valid) ref[i] = listReference(s, c, p);
+  std::uint64_t slot = valid ? listSlot(l, c, 0) : 0;
+  const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p, [&](std::uint32_t e) {
+    slots[slot] = e;
     slot += kListGroup;
   });
-  if (n != l.count[i]) markBad(bad, 1, (long long)c);
+  if (valid && n != l.count[i]) markBad(bad, 1, (long long)c);
 }
 
 // The one-pass build: each group's slots from the last build's widths, with room to spare (room of
@@ -71,20 +80,24 @@ __global__ void onePassCapacities(const std::uint64_t* lastWidths, std::size_t g
 // count, the group's width for the next build and, where a cell has more candidates than its group
 // has room for, *overflow (the build then moves that group and fills it again, refillOverflowing).
 __global__ void fillCandidatesCapped(ConstStateView s, PairListView l, std::size_t cells, std::size_t groups,
-                                     ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
+                                     bool warp, std::uint32_t nx, ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
                                      SphParams p, std::uint32_t* count, std::uint32_t* slots, Vec4* ref,
                                      std::uint64_t* widths, unsigned long long* total, unsigned* overflow) {
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  std::uint32_t n = 0;
-  if (i < cells) {
-    const std::size_t c = l.first + i, g = i / kListGroup;
+  const bool valid = i < cells;
+  const std::size_t c = l.first + i, g = i / kListGroup;
+  std::uint64_t slot = 0, end = 0, room = 0;
+  if (valid) {
     ref[i] = listReference(s, c, p);
-    const std::uint64_t room = (l.start[g + 1] - l.start[g]) / kListGroup;
-    std::uint64_t slot = listSlot(l, c, 0);
-    n = forEachListCandidate(s, c, spec, entries, binStart, p, [&](std::size_t e) {
-      if (slot < l.start[g + 1]) slots[slot] = std::uint32_t(e);
-      slot += kListGroup;
-    });
+    end = l.start[g + 1];
+    room = (end - l.start[g]) / kListGroup;
+    slot = listSlot(l, c, 0);
+  }
+  const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p, [&](std::uint32_t e) {
+    if (slot < end) slots[slot] = e;
+    slot += kListGroup;
+  });
+  if (valid) {
     count[i] = n;
     if (n > room) atomicOr(overflow, 1u);
   }
@@ -115,19 +128,20 @@ __global__ void moveOverflowing(const std::uint64_t* widths, const std::uint64_t
 // Fills again the groups moved by moveOverflowing (whole warps: a group is one), into their new
 // slots; a cell that finds another count than the capped fill's is reported (bad).
 __global__ void refillOverflowing(ConstStateView s, PairListView l, std::size_t cells, std::size_t groups,
-                                  ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
+                                  bool warp, std::uint32_t nx, ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
                                   SphParams p, const std::uint64_t* widths, const std::uint64_t* caps,
                                   std::uint32_t* slots, BadFlags* bad) {
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   const std::size_t g = i / kListGroup;
-  if (i >= cells || g >= groups || widths[g] <= caps[g]) return;
+  if (g >= groups || widths[g] <= caps[g]) return;  // the whole warp (a group is one)
+  const bool valid = i < cells;
   const std::size_t c = l.first + i;
-  std::uint64_t slot = listSlot(l, c, 0);
-  const std::uint32_t n = forEachListCandidate(s, c, spec, entries, binStart, p, [&](std::size_t e) {
-    slots[slot] = std::uint32_t(e);
+  std::uint64_t slot = valid ? listSlot(l, c, 0) : 0;
+  const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p, [&](std::uint32_t e) {
+    slots[slot] = e;
     slot += kListGroup;
   });
-  if (n != l.count[i]) markBad(bad, 2, (long long)c);
+  if (valid && n != l.count[i]) markBad(bad, 2, (long long)c);
 }
 
 // gpu.list_walk = "plain": the shared cell update over the list (two loops, fluid and boundary, an id
@@ -189,6 +203,7 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
   requireListFits(g, "CUDA pair list");
   const std::size_t layer = std::size_t(g.nx) * std::size_t(g.ny);
   first_ = layer * std::size_t(k0);
+  nx_ = std::uint32_t(g.nx);
   cells_ = layer * std::size_t(k1 - k0);
   const std::size_t groups = (cells_ + kListGroup - 1) / kListGroup;
   if (count_.size() < cells_ + kListGroup) {
@@ -222,7 +237,7 @@ void PairListGpu::buildCounted(ConstStateView s, std::size_t groups, const Searc
   NGRID_CUDA_CHECK(cudaMemsetAsync(widths_.get(), 0, (groups + 1) * sizeof(std::uint64_t), st));
   const unsigned blocks = blocksFor(groups * kListGroup, kThreads);
   if (groups) {
-    countCandidates<<<blocks, kThreads, 0, st>>>(s, first_, cells_, groups, listSpec, entries, binStart, p, count_.get(),
+    countCandidates<<<blocks, kThreads, 0, st>>>(s, first_, cells_, groups, !threadBuild_, nx_, listSpec, entries, binStart, p, count_.get(),
                                                  widths_.get(), total_.get());
     NGRID_CUDA_CHECK_LAUNCH("countCandidates (pair list)");
   }
@@ -234,8 +249,9 @@ void PairListGpu::buildCounted(ConstStateView s, std::size_t groups, const Searc
   if (slots_.size() < slots) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
   resetBadFlags(bad_.get(), st);
   if (cells_) {
-    fillCandidates<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, view(), cells_, listSpec, entries, binStart,
-                                                                     p, slots_.get(), ref_.get(), bad_.get());
+    fillCandidates<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, view(), cells_, !threadBuild_, nx_, listSpec,
+                                                                     entries, binStart, p, slots_.get(), ref_.get(),
+                                                                     bad_.get());
     NGRID_CUDA_CHECK_LAUNCH("fillCandidates (pair list)");
   }
   const long long wrong = readBadCell(bad_.get(), st);
@@ -255,7 +271,8 @@ void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   NGRID_CUDA_CHECK(cudaMemsetAsync(overflow_.get(), 0, sizeof(unsigned), st));
   if (slots_.size() < slots + slots / 32) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
   fillCandidatesCapped<<<blocksFor(groups * kListGroup, kThreads), kThreads, 0, st>>>(
-      s, view(), cells_, groups, listSpec, entries, binStart, p, count_.get(), slots_.get(), ref_.get(), widths_.get(),
+      s, view(), cells_, groups, !threadBuild_, nx_, listSpec, entries, binStart, p, count_.get(), slots_.get(),
+      ref_.get(), widths_.get(),
       total_.get(), overflow_.get());
   NGRID_CUDA_CHECK_LAUNCH("fillCandidatesCapped (pair list)");
   unsigned over = 0;
@@ -287,7 +304,8 @@ void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   NGRID_CUDA_CHECK_LAUNCH("moveOverflowing (pair list)");
   resetBadFlags(bad_.get(), st);
   refillOverflowing<<<blocksFor(groups * kListGroup, kThreads), kThreads, 0, st>>>(
-      s, view(), cells_, groups, listSpec, entries, binStart, p, widths_.get(), caps_.get(), slots_.get(), bad_.get());
+      s, view(), cells_, groups, !threadBuild_, nx_, listSpec, entries, binStart, p, widths_.get(), caps_.get(),
+      slots_.get(), bad_.get());
   NGRID_CUDA_CHECK_LAUNCH("refillOverflowing (pair list)");
   const long long wrong = readBadCell(bad_.get(), st);
   if (wrong >= 0)
@@ -326,6 +344,12 @@ void PairListGpu::setWalk(const std::string& walk) {
   if (walk != "fused" && walk != "plain")
     throw std::invalid_argument("gpu.list_walk must be fused or plain, got \"" + walk + "\"");
   plainWalk_ = walk == "plain";
+}
+
+void PairListGpu::setBuild(const std::string& build) {
+  if (build != "warp" && build != "thread")
+    throw std::invalid_argument("gpu.list_build must be warp or thread, got \"" + build + "\"");
+  threadBuild_ = build == "thread";
 }
 
 void PairListGpu::setRoom(double room) {

@@ -30,6 +30,9 @@ class PairListGpu {
   // gpu.list_walk: "fused" (listedInteractionCell, the default) or "plain" (interactionCell).
   void setWalk(const std::string& walk);
   std::string walk() const { return plainWalk_ ? "plain" : "fused"; }
+  // gpu.list_build: "warp" (kernels/cuda/warp_candidates.cuh, the default) or "thread".
+  void setBuild(const std::string& build);
+  std::string buildKind() const { return threadBuild_ ? "thread" : "warp"; }
   // gpu.list_room: the one-pass build's room, a fraction of each group's last width (0 to 4).
   void setRoom(double room);
   std::vector<Vec4> reference(cudaStream_t st) const;  // each listed cell's position at the build; syncs
@@ -50,6 +53,8 @@ class PairListGpu {
   long long relocations_ = 0;  // one-pass builds that moved overflowing groups and filled them again
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
   bool plainWalk_ = false;
+  bool threadBuild_ = false;
+  std::uint32_t nx_ = 1;  // the grid's cells per row (the warp search's rows)
   float room_ = 0.125f;
   DeviceArray<std::uint64_t> start_;       // per group, the total at [groups]
   DeviceArray<std::uint64_t> widths_;      // per group, 32 times its longest list

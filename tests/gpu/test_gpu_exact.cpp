@@ -10,6 +10,7 @@
 // with bricks split (grid.brick_extent 0) too, and Mueller's two gathers. Fast build: one step within the comparator's tolerance, positions matched by id.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <random>
@@ -104,13 +105,17 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
         // With the list: both walks. Without: gpu.gather, and the exact grid's kernel for "tiled" (the
         // flattened queues too).
         std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.list_walk=plain"}};
-        if (!skin.empty() && list)  // no room in the one-pass build: groups outgrow it and are moved
+        if (list) kernels.push_back({"gpu.gather=tiled", "gpu.list_build=thread"});
+        if (!skin.empty() && list) {  // no room in the one-pass build: groups outgrow it and are moved
           kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0"});
+          kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0", "gpu.list_build=thread"});
+        }
         if (!list)
           kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.exact_kernel=flat"}, {"gpu.gather=tiled1"},
                      {"gpu.gather=tiled4"}, {"gpu.gather=direct"}};
         for (const auto& sets : kernels) {
-          const std::string name = sets.size() > 1 ? sets[0] + ", " + sets[1] : sets[0];
+          std::string name = sets[0];
+          for (std::size_t k = 1; k < sets.size(); ++k) name += ", " + sets[k];
           SCOPED_TRACE(name);
           std::vector<std::string> all = base;
           all.insert(all.end(), sets.begin(), sets.end());
@@ -121,7 +126,7 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
           if (list) {
             const PairListCounters lc = cpu.ngridSolver()->pairListCounters(), lg = gpu.ngridSolver()->pairListCounters();
             EXPECT_EQ(lg.builds, lc.builds);
-            if (sets.back() == "gpu.list_room=0") EXPECT_GT(lg.relocations, 0);
+            if (std::find(sets.begin(), sets.end(), "gpu.list_room=0") != sets.end()) EXPECT_GT(lg.relocations, 0);
           }
         }
       }
