@@ -36,17 +36,17 @@ int main(int argc, char** argv) {
     std::vector<std::uint32_t> ids;
     std::unordered_map<std::uint32_t, std::size_t> cellOf;
     for (std::size_t c = 0; c < s.size(); ++c)
-      if (s.id[c] < s.nReal) ids.push_back(s.id[c]), cellOf[s.id[c]] = c;
+      if (isActive(s.id[c], s.nReal)) ids.push_back(s.id[c]), cellOf[s.id[c]] = c;
     const auto nb = exactNeighbourIds(s, sim.params().h, ids);
     const GridDims g = s.dims;
     auto ijk = [&](std::size_t c) {
       return std::make_tuple(int(c % g.nx), int((c / g.nx) % g.ny), int(c / (std::size_t(g.nx) * g.ny)));
     };
-    const std::uint32_t nFluid = s.nFluid();
     for (std::size_t a = 0; a < ids.size(); ++a) {
       const auto [i, j, k] = ijk(cellOf[ids[a]]);
       for (std::uint32_t n : nb[a]) {
-        if (ids[a] >= nFluid && n >= nFluid) continue;  // two boundary particles do not interact
+        const bool walls = kindOf(ids[a]) == ParticleKind::Boundary && kindOf(n) == ParticleKind::Boundary;
+        if (walls) continue;  // two boundary particles do not interact
         const auto [i2, j2, k2] = ijk(cellOf[n]);
         const int di = i2 - i, dj = j2 - j, dk = k2 - k;
         pairs += 1;

@@ -164,7 +164,8 @@ void openChecked(const std::string& path, const Comm& comm, const CheckpointExpe
       readIdentity(o.file, a);
       if (a.format != kCheckpointFormat)
         throw std::runtime_error("checkpoint format " + std::to_string(a.format) + " (written by ngrid " + a.version +
-                                 "), this ngrid reads format " + std::to_string(kCheckpointFormat));
+                                 "), this ngrid reads format " + std::to_string(kCheckpointFormat) +
+                                 (a.format < 6 ? " (its ids carry no particle kind)" : ""));
       if (!expect.anyVersion && a.version != buildInfo().version)
         throw std::runtime_error("written by ngrid " + a.version + ", this is ngrid " + buildInfo().version +
                                  ": a restart would not reproduce the run bit for bit");

@@ -82,6 +82,8 @@ inline std::string previousCheckpointPath(const std::string& path) {
 //    symplectic_dt (the symplectic scheme's next step, RunPoint::symplecticDt).
 // 5: list_reference, optional (the exact grid's pair list: each cell's position at the list's build,
 //    HostState::listRef), covered by the cells' checksum.
-constexpr int kCheckpointFormat = 5;
+// 6: id holds the particle code (kernels/particle_code.hpp: the kind, fluid or boundary, beside the
+//    id; format 5's plain ids told boundary particles by their range and are refused).
+constexpr int kCheckpointFormat = 6;
 
 }  // namespace ngrid::io

@@ -16,9 +16,9 @@
 namespace ngrid::io {
 
 const char* const kCheckpointLayout =
-    "posp = (x, y, z, pressure), veld = (vx, vy, vz, density), id (>= particles: filler; the last "
-    "boundary_particles real ids are fixed boundary particles), prev (WCSPH only) = (vx, vy, vz, density) of the "
-    "step before; SI units; cell index i + nx (j + ny k)";
+    "posp = (x, y, z, pressure), veld = (vx, vy, vz, density), id = the particle code (bit 31 excluded, bits "
+    "29-30 the kind: 0 fluid, 1 fixed boundary particle; bits 0-28 the id, >= particles: filler or void cell), "
+    "prev (WCSPH only) = (vx, vy, vz, density) of the step before; SI units; cell index i + nx (j + ny k)";
 
 namespace {
 

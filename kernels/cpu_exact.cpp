@@ -155,7 +155,7 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> exactPairs(ConstStateView s
     auto& out = perThread[std::size_t(omp_get_thread_num())];
     forBrickCells(g, x.spec.bx, b, [&](std::size_t c) {
       const std::uint32_t ida = src.id[c];
-      if (ida >= p.nReal) return;
+      if (isFiller(ida, p)) return;
       const Vec4 pa = src.posp[c];
       BrickNeighbours{x, cand, isBoundary(ida, p)}(pa, [&](std::size_t n) {
         if (pairTermsCount(pa, ida, src.posp[n], src.id[n], p)) out.push_back({ida, src.id[n]});
@@ -186,7 +186,7 @@ SearchCounts exactSearchCounts(ConstStateView src, GridDims g, const ExactSearch
     const std::size_t c0 = layer * std::size_t(k0) + std::size_t(r) * std::size_t(g.nx);
     for (std::size_t c = c0; c < c0 + std::size_t(g.nx); ++c) {
       const std::uint32_t id = src.id[c];
-      if (id >= p.nReal) continue;
+      if (isFiller(id, p)) continue;
       const Vec4 pa = src.posp[c];
       const bool boundary = isBoundary(id, p);
       forEachExactNeighbour(x.spec, x.entries.data(), x.binStart.data(), pa, boundary, [&](std::size_t n) {
@@ -212,7 +212,7 @@ WarpCounts exactWarpCounts(ConstStateView src, GridDims g, const ExactSearch& x,
     float flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};  // fluid lanes
     for (int lane = 0; lane < 32; ++lane) {
       std::size_t c = 0;
-      if (!Shape::cell(g, k0, std::size_t(w), lane, c) || src.id[c] >= p.nReal) continue;
+      if (!Shape::cell(g, k0, std::size_t(w), lane, c) || isFiller(src.id[c], p)) continue;
       cells[n++] = c;
       const Vec4 q = src.posp[c];
       const float v[3] = {q.x, q.y, q.z};

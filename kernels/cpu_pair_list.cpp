@@ -94,7 +94,7 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> listPairs(ConstStateView sr
   const PairListView v = l.view();
   for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
     const std::uint32_t ida = src.id[c];
-    if (ida >= p.nReal) continue;
+    if (isFiller(ida, p)) continue;
     const Vec4 pa = src.posp[c];
     ListNeighbours{v, c}(pa, [&](std::size_t n) {
       if (pairTermsCount(pa, ida, src.posp[n], src.id[n], p)) out.push_back({ida, src.id[n]});

@@ -21,6 +21,7 @@
 #include <cstring>
 
 #include "hd.hpp"
+#include "particle_code.hpp"
 #include "particle_state.hpp"
 #include "sph_params.hpp"
 
@@ -116,7 +117,7 @@ NGRID_HD BrickSummary summarizeBrick(ConstStateView s, GridDims g, int bx, std::
   const int n = brickCells(g, bx, brick);
   for (int t = 0; t < n; ++t) {
     const std::uint32_t id = s.id[c0 + t];
-    if (id >= p.nReal) continue;
+    if (isFiller(id, p)) continue;
     const Vec4 q = s.posp[c0 + t];
     if (!b.real) {
       b.lo = q;
@@ -130,7 +131,7 @@ NGRID_HD BrickSummary summarizeBrick(ConstStateView s, GridDims g, int bx, std::
       b.hi.z = q.z > b.hi.z ? q.z : b.hi.z;
     }
     b.real |= 1u << t;
-    if (id < p.nFluid) b.fluid |= 1u << t;
+    if (isFluid(id, p)) b.fluid |= 1u << t;
   }
   return b;
 }

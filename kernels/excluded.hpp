@@ -3,27 +3,20 @@
 // leaves the range, where a WCSPH state has broken down locally (a pair of particles run together, a
 // cavity under tension) and would otherwise blow up the whole run within a few steps.
 //
-// An excluded particle keeps its cell, its state as it was when it left, and its id with the top bit
-// set. Every id test of the physics (isFluid, isBoundary, isFiller: ids at or above nReal hold no
-// particle) then treats it as a filler: it interacts with nothing, moves no more and drops out of the
-// sums, probes and snapshots. The grid's re-layouts and the comparator's state keep it (holdsParticle),
-// so that the ids stay each once, the checkpoint carries it and a restart goes on bit for bit. Cells
-// stay below 2^31 (the grid's ids are cells).
+// An excluded particle keeps its cell, its state as it was when it left, and its code marked
+// excluded (excludedCode, kernels/particle_code.hpp). Every test of the physics (isFluid, isBoundary,
+// isFiller: kernels/particle_code.hpp) then treats it as a filler: it interacts with nothing, moves no
+// more and drops out of the sums, probes and snapshots. The grid's re-layouts and the comparator's
+// state keep it (holdsParticle), so that the ids stay each once, the checkpoint carries it and a
+// restart goes on bit for bit.
 #pragma once
 #include <cstdint>
 
 #include "hd.hpp"
+#include "particle_code.hpp"
 #include "sph_params.hpp"
 
 namespace ngrid {
-
-constexpr std::uint32_t kExcludedBit = 0x80000000u;
-
-NGRID_HD bool isExcluded(std::uint32_t id) { return (id & kExcludedBit) != 0; }
-// The particle's own id, excluded or not.
-NGRID_HD std::uint32_t particleId(std::uint32_t id) { return id & ~kExcludedBit; }
-// Whether the cell holds a particle of the scene (in the run or excluded from it): not a filler or a void.
-NGRID_HD bool holdsParticle(std::uint32_t id, std::uint32_t nReal) { return particleId(id) < nReal; }
 
 // Whether a fluid particle of density rho leaves the scene's range (physics.density_out_min / _max):
 // then the integration excludes it. A density that is not a number leaves it too.

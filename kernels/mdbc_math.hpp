@@ -145,13 +145,13 @@ struct MdbcSums {
 };
 
 // The mDBC density (and Tait pressure) of the boundary particle in cell c of s, its ghost node at
-// ghost[id - nFluid] from it, over the fluid candidates neighbours(g, visit) lists around the node.
+// ghost[idOf(code) - nFluid] from it (boundary ids follow the fluid's, src/setup.hpp), over the fluid candidates neighbours(g, visit) lists around the node.
 // It reads fluid particles only and writes boundary particles only: every cell may run at once.
 template <class Neighbours>
 NGRID_HD void mdbcCell(StateView s, std::size_t c, const Vec4* ghost, const SphParams& p, Neighbours&& neighbours) {
   const std::uint32_t id = s.id[c];
   if (!isBoundary(id, p)) return;
-  const Vec4 pb = s.posp[c], off = ghost[id - p.nFluid];
+  const Vec4 pb = s.posp[c], off = ghost[idOf(id) - p.nFluid];
   const Vec4 g{pb.x + off.x, pb.y + off.y, pb.z + off.z, 0.0f};
   MdbcSums sums;
   neighbours(g, [&](std::size_t n) {

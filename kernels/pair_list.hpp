@@ -100,14 +100,14 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
                                             const SearchEntry* entries, const std::uint32_t* binStart,
                                             const SphParams& p, Put&& put) {
   const std::uint32_t id = s.id[c];
-  if (id >= p.nReal) return 0;
+  if (isFiller(id, p)) return 0;
   const Vec4 pa = s.posp[c];
   std::uint32_t n = 0;
   const bool aBoundary = isBoundary(id, p);
   forEachExactNeighbour(listSpec, entries, binStart, pa, aBoundary, [&](std::size_t j) {
     if (j == c) return;
     const std::uint32_t idj = s.id[j];
-    if (aBoundary ? !isFluid(idj, p) : idj >= p.nReal) return;
+    if (aBoundary ? !isFluid(idj, p) : isFiller(idj, p)) return;
     const Vec4 pb = s.posp[j];
     const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
     if (dx * dx + dy * dy + dz * dz < listSpec.reach2) {
@@ -157,7 +157,7 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
 // then (1) or not (0: a filler, a void cell, an excluded particle).
 NGRID_HD Vec4 listReference(ConstStateView s, std::size_t c, const SphParams& p) {
   const Vec4 q = s.posp[c];
-  return {q.x, q.y, q.z, s.id[c] < p.nReal ? 1.0f : 0.0f};
+  return {q.x, q.y, q.z, isFiller(s.id[c], p) ? 0.0f : 1.0f};
 }
 
 // What listDisplacement2 returns for a particle excluded since the build (kernels/excluded.hpp):
@@ -169,7 +169,7 @@ constexpr float kExcludedSinceBuild = 1.0e30f;
 // 0 for a cell without a real particle (fillers, void cells, excluded particles, which stay put),
 // kExcludedSinceBuild for one excluded since the build.
 NGRID_HD float listDisplacement2(ConstStateView s, std::size_t c, const Vec4& ref, const SphParams& p) {
-  if (s.id[c] >= p.nReal) return ref.w != 0.0f ? kExcludedSinceBuild : 0.0f;
+  if (isFiller(s.id[c], p)) return ref.w != 0.0f ? kExcludedSinceBuild : 0.0f;
   const Vec4 q = s.posp[c];
   const float dx = q.x - ref.x, dy = q.y - ref.y, dz = q.z - ref.z;
   return dx * dx + dy * dy + dz * dz;

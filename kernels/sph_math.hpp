@@ -5,12 +5,11 @@
 #include <cstdint>
 
 #include "hd.hpp"
+#include "particle_code.hpp"
 #include "particle_state.hpp"
 #include "sph_params.hpp"
 
 namespace ngrid {
-
-NGRID_HD bool isFiller(std::uint32_t id, const SphParams& p) { return id >= p.nReal; }
 
 // Density: the unnormalised poly6 sum over neighbours (self included) in stencil order.
 struct DensityAccumulator {

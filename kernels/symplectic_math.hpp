@@ -107,7 +107,7 @@ NGRID_HD bool symplecticCell(StateView s, const Vec4* res, std::size_t c, const 
   } else {
     symplecticCorrect(pos, vel, mem, res[c], id, st, p);
     if (isFluid(id, p) && densityOut(vel.w, p)) {
-      s.id[c] = id | kExcludedBit;
+      s.id[c] = excludedCode(id);
       return true;
     }
   }

@@ -49,7 +49,7 @@ NGRID_HD bool integrateCell(StateView s, const Vec4* res, std::size_t c, const V
   Vec4 pos = s.posp[c], vel = s.veld[c], prev = s.prev[c];
   verletParticle(pos, vel, prev, res[c], id, step, p);
   if (isFluid(id, p) && densityOut(vel.w, p)) {
-    s.id[c] = id | kExcludedBit;
+    s.id[c] = excludedCode(id);
     return true;
   }
   s.posp[c] = pos;

@@ -25,13 +25,11 @@
 #include <cstdint>
 
 #include "hd.hpp"
+#include "particle_code.hpp"
 #include "particle_state.hpp"
 #include "sph_params.hpp"
 
 namespace ngrid {
-
-NGRID_HD bool isFluid(std::uint32_t id, const SphParams& p) { return id < p.nFluid; }
-NGRID_HD bool isBoundary(std::uint32_t id, const SphParams& p) { return id >= p.nFluid && id < p.nReal; }
 
 // Pairs closer than this are skipped (a particle and itself, or two that coincide).
 constexpr float kMinPairDistance2 = 1e-18f;
@@ -40,8 +38,8 @@ constexpr float kMinPairDistance2 = 1e-18f;
 // particle a (a fluid particle with any real particle, a boundary particle with fluid), closer than
 // the support and not coincident. For the searches' tests and diagnostics.
 NGRID_HD bool pairTermsCount(const Vec4& pa, std::uint32_t ida, const Vec4& pb, std::uint32_t idb, const SphParams& p) {
-  if (ida >= p.nReal) return false;
-  if (isFluid(ida, p) ? idb >= p.nReal : !isFluid(idb, p)) return false;
+  if (isFiller(ida, p)) return false;
+  if (isFluid(ida, p) ? isFiller(idb, p) : !isFluid(idb, p)) return false;
   const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
   const float r2 = dx * dx + dy * dy + dz * dz;
   return r2 < p.h2 && !(r2 < kMinPairDistance2);
@@ -121,7 +119,7 @@ struct WcsphAccumulator {
   // neighbour b of id idb.
   NGRID_HD void addFluid(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& vb, std::uint32_t idb,
                          const SphParams& p) {
-    if (idb >= p.nReal) return;  // a filler or a void cell (src/void_cells.hpp): no particle
+    if (isFiller(idb, p)) return;  // a filler or a void cell (src/void_cells.hpp): no particle
     addFluidPair(pa, va, pb, vb, isBoundary(idb, p), p);
   }
 

@@ -60,13 +60,12 @@ LayerCensus censusOfLayers(const HostState& s) {
   c.fluid.assign(std::size_t(nz), 0.0);
   c.boundary.assign(std::size_t(nz), 0.0);
   c.voids.assign(std::size_t(nz), 0.0);
-  const std::uint32_t nFluid = s.nFluid();
   for (int k = 0; k < nz; ++k) {
     long long f = 0, b = 0, v = 0;
     for (std::size_t c0 = layer * std::size_t(k), e = c0 + layer; c0 < e; ++c0) {
       const std::uint32_t id = s.id[c0];
-      if (id < nFluid) ++f;
-      else if (id < s.nReal) ++b;
+      if (isActiveKind(id, s.nReal, ParticleKind::Fluid)) ++f;
+      else if (isActiveKind(id, s.nReal, ParticleKind::Boundary)) ++b;
       else if (std::isfinite(s.posp[c0].x)) ++v;
     }
     c.fluid[k] = double(f);

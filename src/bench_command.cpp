@@ -93,7 +93,7 @@ std::unordered_map<std::uint32_t, Vec4> positionsById(const HostState& s) {
   std::unordered_map<std::uint32_t, Vec4> m;
   m.reserve(s.nReal);
   for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < s.nReal) m[s.id[c]] = s.posp[c];
+    if (isActive(s.id[c], s.nReal)) m[idOf(s.id[c])] = s.posp[c];
   return m;
 }
 
@@ -106,8 +106,8 @@ ErrorStats positionError(const HostState& a, const HostState& b, double spacing)
   double sum = 0, sum2 = 0, mx = 0;
   long n = 0;
   for (std::size_t c = 0; c < b.size(); ++c) {
-    if (b.id[c] >= b.nReal) continue;
-    const Vec4 p = b.posp[c], q = pa.at(b.id[c]);
+    if (!isActive(b.id[c], b.nReal)) continue;
+    const Vec4 p = b.posp[c], q = pa.at(idOf(b.id[c]));
     const double dx = double(p.x) - q.x, dy = double(p.y) - q.y, dz = double(p.z) - q.z;
     const double e = std::sqrt(dx * dx + dy * dy + dz * dz) / spacing;
     sum += e;

@@ -48,13 +48,13 @@ std::vector<Vec4> boundaryGhosts(const Scene& scene, const HostState& s, std::ui
   std::vector<Vec4> out(s.nReal - nFluid, Vec4{0, 0, 0, 0});
   for (std::size_t c = 0; c < s.size(); ++c) {
     const std::uint32_t id = s.id[c];
-    if (id < nFluid || id >= s.nReal) continue;
+    if (!isActiveKind(id, s.nReal, ParticleKind::Boundary)) continue;
     const Vec4 p = s.posp[c];
     const Vec3d x{p.x, p.y, p.z};
     Vec3d g = wallGhost(scene, x);
     for (const SolidBlock& b : scene.solids)
       if (inside(b, x)) g = solidGhost(scene, b, x);
-    out[id - nFluid] = Vec4{float(g[0] - x[0]), float(g[1] - x[1]), float(g[2] - x[2]), 0.0f};
+    out[idOf(id) - nFluid] = Vec4{float(g[0] - x[0]), float(g[1] - x[1]), float(g[2] - x[2]), 0.0f};
   }
   return out;
 }

@@ -38,7 +38,7 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
   const double m = p.mass;
   for (std::size_t c = 0; c < s.size(); ++c) {
     if (isExcluded(s.id[c])) ++d.excluded;  // out of the sums: DualSPHysics leaves its excluded particles out too
-    if (s.id[c] >= p.nFluid) continue;  // boundary particles, fillers and excluded particles
+    if (!isFluid(s.id[c], p)) continue;  // boundary particles, fillers and excluded particles
     const Vec4& x = s.posp[c];
     const Vec4& v = s.veld[c];
     d.mass += m;

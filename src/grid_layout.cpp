@@ -35,7 +35,7 @@ GridDims gridDimsForFootprint(std::size_t n, double lx, double ly, double spacin
 std::vector<Vec4> samplePositions(const HostState& s, std::size_t stride) {
   std::vector<Vec4> out;
   for (std::size_t c = 0; c < s.size(); c += std::max<std::size_t>(1, stride))
-    if (s.id[c] < s.nReal) out.push_back(s.posp[c]);
+    if (isActive(s.id[c], s.nReal)) out.push_back(s.posp[c]);
   return out;
 }
 
@@ -76,6 +76,7 @@ int relayGrid(HostState& s, GridDims d) { return placeByKeys(s, d, true, kZYX); 
 int placeByKeys(HostState& s, GridDims d, bool gridKeys, const int order[3]) {
   const std::uint32_t nReal = s.nReal;
   const std::size_t cells = d.cells();
+  requireIdsFit(cells, "grid " + dimsString(d));  // fillers and voids take ids too
   // Kept: the real particles (excluded ones too, kernels/excluded.hpp) and the void cells (inactive
   // cells at finite positions, src/void_cells.hpp), voids renumbered from nReal; then the fillers:
   // +inf keys and the ids after.

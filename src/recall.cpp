@@ -20,13 +20,13 @@ struct CellHash {
   CellHash(const HostState& s, float hh) : h(hh) {
     lo[0] = lo[1] = lo[2] = INFINITY;
     for (std::size_t c = 0; c < s.size(); ++c)
-      if (s.id[c] < s.nReal) {
+      if (isActive(s.id[c], s.nReal)) {
         lo[0] = std::min(lo[0], s.posp[c].x);
         lo[1] = std::min(lo[1], s.posp[c].y);
         lo[2] = std::min(lo[2], s.posp[c].z);
       }
     for (std::size_t c = 0; c < s.size(); ++c)
-      if (s.id[c] < s.nReal)
+      if (isActive(s.id[c], s.nReal))
         sorted.push_back({key(cell(s.posp[c].x, 0), cell(s.posp[c].y, 1), cell(s.posp[c].z, 2)), std::uint32_t(c)});
     std::sort(sorted.begin(), sorted.end());
   }
@@ -59,11 +59,11 @@ RecallStats measureRecall(const HostState& s, const std::vector<CellOffset>& ste
   const float h2 = h * h;
   // The pairs that interact: two fixed boundary particles exchange nothing (WCSPH), so such a pair
   // is neither counted nor missed.
-  const std::uint32_t nFluid = s.nFluid();
-  auto interacts = [&](std::uint32_t a, std::uint32_t b) { return a < nFluid || b < nFluid; };
+  auto fluid = [&](std::uint32_t code) { return isActiveKind(code, s.nReal, ParticleKind::Fluid); };
+  auto interacts = [&](std::uint32_t a, std::uint32_t b) { return fluid(a) || fluid(b); };
   for (std::size_t c = 0; c < s.size(); ++c) {
     const std::uint32_t id = s.id[c];
-    if (id >= s.nReal || id % stride != 0) continue;
+    if (!isActive(id, s.nReal) || idOf(id) % stride != 0) continue;
     const Vec4 p = s.posp[c];
     long long truth = 0;
     hash.forNear(p, [&](std::uint32_t n) {
@@ -75,7 +75,7 @@ RecallStats measureRecall(const HostState& s, const std::vector<CellOffset>& ste
       const int ii = i + o.di, jj = j + o.dj, kk = k + o.dk;
       if (ii < 0 || jj < 0 || kk < 0 || ii >= g.nx || jj >= g.ny || kk >= g.nz) continue;
       const std::size_t n = g.index(ii, jj, kk);
-      if (n != c && s.id[n] < s.nReal && interacts(id, s.id[n]) && within(p, s.posp[n], h2)) ++found;
+      if (n != c && isActive(s.id[n], s.nReal) && interacts(id, s.id[n]) && within(p, s.posp[n], h2)) ++found;
     }
     st.truth += truth;
     st.found += found;

@@ -12,14 +12,14 @@ namespace ngrid {
 
 std::string describeNonFinite(const HostState& s) {
   for (std::size_t c = 0; c < s.size(); ++c) {
-    if (s.id[c] >= s.nReal) continue;  // fillers and void cells carry +inf keys
+    if (!isActive(s.id[c], s.nReal)) continue;  // fillers and void cells carry +inf keys
     const Vec4 p = s.posp[c], v = s.veld[c];
     if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w) && std::isfinite(v.x) &&
         std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w))
       continue;
     std::ostringstream os;
     os.precision(9);
-    os << "particle id " << s.id[c] << " has position (" << p.x << ", " << p.y << ", " << p.z << "), velocity (" << v.x
+    os << "particle id " << idOf(s.id[c]) << " has position (" << p.x << ", " << p.y << ", " << p.z << "), velocity (" << v.x
        << ", " << v.y << ", " << v.z << "), density " << v.w << ", pressure " << p.w;
     return os.str();
   }

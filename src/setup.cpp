@@ -10,7 +10,9 @@
 namespace ngrid {
 namespace {
 
-constexpr std::size_t kIdLimit = (std::size_t(1) << 32) - (std::size_t(1) << 24);
+// A lattice count above this is refused outright, before any product can wrap; the particle code's
+// id range (kIdLimit, kernels/particle_code.hpp) is checked on the counts afterwards.
+constexpr std::size_t kLatticeLimit = (std::size_t(1) << 32) - (std::size_t(1) << 24);
 
 // Lattice points along [lo, hi] at lo + (i + 1/2) spacing, as many as the length holds to the nearest
 // (so that a block holds its volume of fluid within half a spacing: the last point stays inside);
@@ -34,7 +36,7 @@ std::array<long long, 3> latticeCounts(const Vec3d& lo, const Vec3d& hi, double 
 // The count of a product of lattice counts, in double first so that it cannot wrap.
 std::size_t product(const std::array<long long, 3>& n, const char* what) {
   const double v = double(n[0]) * double(n[1]) * double(n[2]);
-  if (v > double(kIdLimit)) {
+  if (v > double(kLatticeLimit)) {
     std::ostringstream os;
     os << "scene: " << what << " holds about " << v << " particles, more than the id range (" << kIdLimit
        << "); raise physics.spacing";
@@ -176,12 +178,12 @@ CountBounds countBounds(const Scene& s, const DerivedPhysics& d) {
 void checkBounds(const Scene& s, const DerivedPhysics& d, std::size_t maxParticles) {
   const CountBounds c = countBounds(s, d);
   std::ostringstream os;
-  if (c.upper > double(kIdLimit))
-    os << "scene: about " << c.upper << " particles exceed the id range (" << kIdLimit << ", ids are 32-bit) at "
-       << "physics.spacing = " << s.spacing << " m; raise physics.spacing";
-  else if (c.lower > double(maxParticles))
+  if (c.lower > double(maxParticles))
     os << "scene: at least " << c.lower << " particles do not fit in memory; about " << maxParticles
        << " would fit (raise physics.spacing)";
+  else if (c.upper > double(kIdLimit))
+    os << "scene: about " << c.upper << " particles exceed the id range (" << kIdLimit << " ids, "
+       << "kernels/particle_code.hpp) at physics.spacing = " << s.spacing << " m; raise physics.spacing";
   else
     return;
   throw std::runtime_error(os.str());
@@ -210,15 +212,15 @@ ParticleCounts countParticles(const Scene& s, const DerivedPhysics& d, std::size
     throw std::runtime_error("scene: the fluid blocks hold no lattice point at physics.spacing = " +
                              std::to_string(s.spacing) + " m");
   }
-  if (c.total() > kIdLimit)
-    throw std::runtime_error("scene: " + std::to_string(c.total()) + " particles exceed the id range (" +
-                             std::to_string(kIdLimit) + ")");
   if (c.total() > maxParticles) {
     std::ostringstream os;
     os << "scene: " << c.total() << " particles do not fit in memory; about " << maxParticles
        << " would fit (raise physics.spacing)";
     throw std::runtime_error(os.str());
   }
+  if (c.total() > kIdLimit)
+    throw std::runtime_error("scene: " + std::to_string(c.total()) + " particles exceed the id range (" +
+                             std::to_string(kIdLimit) + " ids, kernels/particle_code.hpp)");
   return c;
 }
 
@@ -233,7 +235,7 @@ HostState fillScene(const Scene& s, const DerivedPhysics& d, std::size_t maxPart
   st.id.reserve(n.total());
   const double rho0 = s.restDensity, g = -s.gravity[2];
   // Hydrostatic in WCSPH (a block's own top is its still-water level); at rest density in Mueller.
-  auto add = [&](double x, double y, double z, const Vec3d& v, double depth, double floorRho) {
+  auto add = [&](ParticleKind kind, double x, double y, double z, const Vec3d& v, double depth, double floorRho) {
     double rho = rho0, p = 0;
     if (d.wcsph && depth > 0 && g > 0) {
       p = rho0 * g * depth;
@@ -242,10 +244,10 @@ HostState fillScene(const Scene& s, const DerivedPhysics& d, std::size_t maxPart
     if (rho < floorRho) rho = floorRho, p = 0;
     st.posp.push_back({float(x), float(y), float(z), float(d.wcsph ? p : 0.0)});
     st.veld.push_back({float(v[0]), float(v[1]), float(v[2]), float(rho)});
-    st.id.push_back(std::uint32_t(st.id.size()));
+    st.id.push_back(checkedCode(kind, st.id.size()));
   };
   forEachFluidPoint(s, [&](std::size_t b, double x, double y, double z) {
-    add(x, y, z, s.fluid[b].velocity, s.fluid[b].max[2] - z, 0.0);
+    add(ParticleKind::Fluid, x, y, z, s.fluid[b].velocity, s.fluid[b].max[2] - z, 0.0);
   });
   if (d.wcsph) {
     // A boundary particle takes the depth under the highest fluid block whose footprint, widened by
@@ -258,7 +260,9 @@ HostState fillScene(const Scene& s, const DerivedPhysics& d, std::size_t maxPart
       return depth;
     };
     const Vec3d still{0, 0, 0};
-    auto boundary = [&](double x, double y, double z) { add(x, y, z, still, wallDepth(x, y, z), rho0); };
+    auto boundary = [&](double x, double y, double z) {
+      add(ParticleKind::Boundary, x, y, z, still, wallDepth(x, y, z), rho0);
+    };
     forEachWallPoint(s, d.boundaryLayers, boundary);
     forEachSolidPoint(s, d.boundaryLayers, boundary);
     st.prev = st.veld;

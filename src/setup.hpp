@@ -14,12 +14,13 @@ struct ParticleCounts {
 
 // How many particles the scene makes, checked in overflow-safe arithmetic before any loop or
 // allocation: bounds in double (exact for the walls and the solids' shells, and for the fluid when
-// there is no solid) refuse a lattice beyond the id range (2^32 - 2^24, ids are 32-bit) or surely
-// beyond `maxParticles`; the exact count is then checked against both again.
+// there is no solid) refuse a lattice surely beyond `maxParticles` or beyond the id range (kIdLimit,
+// kernels/particle_code.hpp); the exact count is then checked against both again.
 ParticleCounts countParticles(const Scene& s, const DerivedPhysics& d, std::size_t maxParticles);
 
 // Fluid particles at lattice points min + (i + 1/2) spacing of every fluid block (none within half a
-// spacing of a solid), ids 0 .. nFluid - 1 in fill order; then, for WCSPH, the boundary particles of
+// spacing of a solid), ids 0 .. nFluid - 1 in fill order, of kind ParticleKind::Fluid; then, for
+// WCSPH, the boundary particles (ParticleKind::Boundary, the ids after) of
 // the walls (layers at box.min - (l + 1/2) spacing and box.max + (l + 1/2) spacing, l < layers, on
 // the faces in boundary.faces) and of the solids (their lattice, the layers nearest each face).
 // WCSPH starts hydrostatic: a fluid particle at depth H_block - z has p = rho0 g (H - z) and the

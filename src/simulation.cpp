@@ -415,7 +415,7 @@ HostState Simulation::fetchWithList() {
 std::vector<long long> Simulation::activeParticlesPerRank() {
   const HostState s = fetchLocal();
   long long n = 0;
-  for (std::size_t c = 0; c < s.size(); ++c) n += s.id[c] < params_.nReal ? 1 : 0;
+  for (std::size_t c = 0; c < s.size(); ++c) n += isActive(s.id[c], params_.nReal) ? 1 : 0;
   return allGather(comm_, n);
 }
 
@@ -447,7 +447,7 @@ bool Simulation::relayout(const std::string& reason, double recallBefore) {
       oldLayer.assign(params_.nReal, 0);
       const std::size_t layer = std::size_t(s.dims.nx) * std::size_t(s.dims.ny);
       for (std::size_t c = 0; c < s.size(); ++c)
-        if (s.id[c] < params_.nReal) oldLayer[s.id[c]] = int(c / layer);
+        if (isActive(s.id[c], params_.nReal)) oldLayer[idOf(s.id[c])] = int(c / layer);
     }
     dec.to = gridFor(s, newVoids);
     RelayoutChoice best =
@@ -491,13 +491,13 @@ bool Simulation::relayout(const std::string& reason, double recallBefore) {
       modelSum += model[k];
     }
     const double voidCost = (modelSum > 0 ? measuredSum / modelSum : 1.0) * costs_.voidCell;
-    const std::uint32_t nFluid = params_.nFluid;
     const std::size_t layer = std::size_t(chosen.dims.nx) * std::size_t(chosen.dims.ny);
     work.assign(std::size_t(chosen.dims.nz), 0.0);
     for (std::size_t c = 0; c < chosen.size(); ++c) {
       const std::uint32_t id = chosen.id[c];
       double w = 0;
-      if (id < params_.nReal) w = perUnit[oldLayer[id]] * (id < nFluid ? costs_.fluid : costs_.boundary);
+      if (isActive(id, params_.nReal))
+        w = perUnit[oldLayer[idOf(id)]] * (isFluid(id, params_) ? costs_.fluid : costs_.boundary);
       else if (std::isfinite(chosen.posp[c].x)) w = voidCost;
       work[c / layer] += w;
     }

@@ -64,6 +64,7 @@ std::size_t fillVoids(HostState& s, const SiteLattice& l) {
         ++voids;
       }
   if (std::size_t(id) < s.nReal + voids) throw std::runtime_error("void cells: more cells than ids");
+  requireIdsFit(std::uint64_t(s.nReal) + voids, "void cells");
   s = std::move(out);
   return voids;
 }

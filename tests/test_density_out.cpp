@@ -38,7 +38,7 @@ Held census(const HostState& s) {
   for (std::size_t c = 0; c < s.size(); ++c) {
     if (!holdsParticle(s.id[c], s.nReal)) continue;
     ++h.particles;
-    const std::uint32_t id = particleId(s.id[c]);
+    const std::uint32_t id = idOf(s.id[c]);
     if (seen[id]++) h.eachOnce = false;
     if (isExcluded(s.id[c])) h.excluded[id] = {s.posp[c], s.veld[c]};
   }
@@ -61,7 +61,8 @@ TEST(DensityOut, IntegrateCellExcludesOnlyFluidLeavingTheRange) {
   Vec4 posp[4] = {{0, 0, 0, 0}, {1, 0, 0, 0}, {2, 0, 0, 0}, {3, 0, 0, 0}};
   Vec4 veld[4] = {{0, 0, 0, 1000}, {0, 0, 0, 1000}, {0, 0, 0, 1000}, {0, 0, 0, 1000}};
   Vec4 prev[4] = {veld[0], veld[1], veld[2], veld[3]};
-  std::uint32_t id[4] = {0, 1, 2, 3};  // fluid, fluid, boundary, filler
+  const std::uint32_t wall = makeCode(ParticleKind::Boundary, 2);
+  std::uint32_t id[4] = {0, 1, wall, 3};  // fluid, fluid, boundary, filler
   // Density rates: cell 0 stays in range, cell 1 leaves it (1000 + 1 s x 400 > 1300), the boundary
   // particle would too.
   const Vec4 res[4] = {{0, 0, 0, 100}, {1, 0, 0, 400}, {0, 0, 0, 400}, {0, 0, 0, 400}};
@@ -74,10 +75,10 @@ TEST(DensityOut, IntegrateCellExcludesOnlyFluidLeavingTheRange) {
   for (std::size_t c = 0; c < 4; ++c) EXPECT_TRUE(integrateCell(s, res, c, step, p)) << c;
   EXPECT_EQ(id[0], 0u);
   EXPECT_EQ(veld[0].w, 1100.0f);
-  EXPECT_EQ(id[1], 1u | kExcludedBit) << "a fluid particle at 1400 kg/m^3 is excluded";
+  EXPECT_EQ(id[1], excludedCode(1u)) << "a fluid particle at 1400 kg/m^3 is excluded";
   EXPECT_TRUE(sameVec(posp[1], Vec4{1, 0, 0, 0})) << "and keeps the state it had";
   EXPECT_EQ(veld[1].w, 1000.0f);
-  EXPECT_EQ(id[2], 2u) << "a boundary particle is never excluded";
+  EXPECT_EQ(id[2], wall) << "a boundary particle is never excluded";
   EXPECT_EQ(id[3], 3u);
   // Excluded, it is a filler to the physics: the next step leaves it as it is.
   EXPECT_TRUE(isFiller(id[1], p));
@@ -114,7 +115,7 @@ TEST(DensityOut, TheSymplecticCorrectorExcludesToo) {
   const Vec4 half = veld[0];
   st.part = kSymplecticCorrector;
   EXPECT_TRUE(symplecticCell(s, res, 0, st, p));
-  EXPECT_EQ(id[0], kExcludedBit) << "the corrected density leaves [700, 1300]";
+  EXPECT_EQ(id[0], excludedCode(0u)) << "the corrected density leaves [700, 1300]";
   EXPECT_EQ(std::memcmp(&veld[0], &half, sizeof half), 0) << "and the particle keeps its state";
 }
 

@@ -150,7 +150,7 @@ struct Expected {
   std::vector<std::uint32_t> id;
   explicit Expected(const HostState& s) {
     for (std::size_t c = 0; c < s.size(); ++c) {
-      if (s.id[c] >= s.nReal) continue;
+      if (!isActive(s.id[c], s.nReal)) continue;
       for (float v : {s.posp[c].x, s.posp[c].y, s.posp[c].z}) pos.push_back(v);
       for (float v : {s.veld[c].x, s.veld[c].y, s.veld[c].z}) vel.push_back(v);
       rho.push_back(s.veld[c].w);

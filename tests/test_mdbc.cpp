@@ -112,7 +112,7 @@ TEST(Mdbc, GhostNodesMirrorWallsEdgesAndTheOpenFacesOfASolid) {
   const Vec4 at[4] = {{0.3f, 0.2f, -0.03f, 0}, {-0.01f, 0.2f, -0.03f, 0}, {0.51f, 0.2f, 0.1f, 0}, {0.59f, 0.2f, 0.19f, 0}};
   for (std::uint32_t i = 0; i < 4; ++i) {
     s.posp[i] = at[i];
-    s.id[i] = i;
+    s.id[i] = makeCode(ParticleKind::Boundary, i);
   }
   const std::vector<Vec4> g = boundaryGhosts(sc, s, 0);
   ASSERT_EQ(g.size(), 4u);

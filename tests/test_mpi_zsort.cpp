@@ -80,7 +80,7 @@ TEST(MpiZSort, EveryGlobalPillarIsSortedAfterMaintenanceEveryStep) {
       HostState again = g;
       EXPECT_EQ(cpu::sortLines(again.view(), again.dims, 2, 0, again.dims.nz), 0u) << "step " << step;
       for (std::size_t i = 0; ok && i < g.size(); ++i) {
-        if (g.id[i] >= g.nReal) continue;
+        if (!isActive(g.id[i], g.nReal)) continue;
         auto [it, fresh] = owner.try_emplace(g.id[i], rankOf[i]);
         if (!fresh && it->second != rankOf[i]) {
           ++crossings;

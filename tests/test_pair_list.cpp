@@ -131,7 +131,7 @@ TEST(PairList, AListKeptPastItsRuleMissesPairs) {
   std::size_t a = s.size(), b = s.size();
   for (std::size_t i = 0; i < s.size() && a == s.size(); ++i)
     for (std::size_t j = 0; j < s.size(); ++j) {
-      if (s.id[i] >= p.nFluid || s.id[j] >= p.nFluid) continue;
+      if (!isFluid(s.id[i], p) || !isFluid(s.id[j], p)) continue;
       const float dx = s.posp[j].x - s.posp[i].x, dy = s.posp[j].y - s.posp[i].y, dz = s.posp[j].z - s.posp[i].z;
       const float r = std::sqrt(dx * dx + dy * dy + dz * dz);
       if (r > reach * 1.01f && r < reach * 1.2f) {
@@ -165,8 +165,8 @@ TEST(PairList, AParticleExcludedSinceTheBuildRenewsTheList) {
   const SphParams& p = sim.params();
   EXPECT_EQ(cpu::listMaxDisplacement2(s.cview(), l, p), 0.0f);
   std::size_t c = 0;
-  while (s.id[c] >= p.nFluid) ++c;
-  s.id[c] |= kExcludedBit;
+  while (!isFluid(s.id[c], p)) ++c;
+  s.id[c] = excludedCode(s.id[c]);
   EXPECT_EQ(cpu::listMaxDisplacement2(s.cview(), l, p), kExcludedSinceBuild);
   EXPECT_FALSE(pairListHolds(kExcludedSinceBuild, p.h, sim.gridSearch().listSkin));
 }
@@ -189,7 +189,7 @@ TEST(PairList, EveryEntryNamesAParticleOfTheKindItsFlagSays) {
       const bool flagged = (e & kListBoundary) != 0;
       ++entries;
       boundary += flagged;
-      if (idb >= p.nReal || flagged != isBoundary(idb, p) || (aBoundary && !isFluid(idb, p))) ++wrong;
+      if (isFiller(idb, p) || flagged != isBoundary(idb, p) || (aBoundary && !isFluid(idb, p))) ++wrong;
     }
   }
   EXPECT_GT(entries, 1000);
@@ -204,7 +204,7 @@ TEST(PairList, TheFusedWalkEqualsTheCellUpdateBitForBit) {
   FreshList f;
   HostState& s = f.s;
   for (std::size_t c = 0; c < s.veld.size(); ++c)  // stir it, so that every term has work
-    if (s.id[c] < f.sim.params().nFluid) s.veld[c].x += 0.05f * float(c % 7) - 0.15f;
+    if (isFluid(s.id[c], f.sim.params())) s.veld[c].x += 0.05f * float(c % 7) - 0.15f;
   const cpu::PairList& l = f.l;
   const SphParams& p = f.sim.params();
   const PairListView v = l.view();

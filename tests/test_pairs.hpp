@@ -19,7 +19,7 @@ using Pairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
 inline Pairs brutePairs(const HostState& s, const SphParams& p) {
   std::vector<std::size_t> real;
   for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < p.nReal) real.push_back(c);
+    if (isActive(s.id[c], p.nReal)) real.push_back(c);
   Pairs out;
   for (std::size_t a : real)
     for (std::size_t b : real)

@@ -18,14 +18,14 @@ double bruteRecall(const HostState& s, const std::vector<CellOffset>& st, float 
   const GridDims g = s.dims;
   const float h2 = h * h;
   for (std::size_t c = 0; c < s.size(); ++c) {
-    if (s.id[c] >= s.nReal) continue;
+    if (!isActive(s.id[c], s.nReal)) continue;
     truth += (long long)test::bruteNeighbours(s, c, h).size();
     const int i = int(c % g.nx), j = int((c / g.nx) % g.ny), k = int(c / (std::size_t(g.nx) * g.ny));
     for (const CellOffset& o : st) {
       const int ii = i + o.di, jj = j + o.dj, kk = k + o.dk;
       if (ii < 0 || jj < 0 || kk < 0 || ii >= g.nx || jj >= g.ny || kk >= g.nz) continue;
       const std::size_t n = g.index(ii, jj, kk);
-      if (n == c || s.id[n] >= s.nReal) continue;
+      if (n == c || !isActive(s.id[n], s.nReal)) continue;
       const float dx = s.posp[c].x - s.posp[n].x, dy = s.posp[c].y - s.posp[n].y, dz = s.posp[c].z - s.posp[n].z;
       found += dx * dx + dy * dy + dz * dz < h2;
     }

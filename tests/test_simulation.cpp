@@ -171,7 +171,7 @@ TEST(Simulation, ComparatorRunsTheSameSphAndStaysClose) {
   ASSERT_EQ(pb.size(), sa.nReal);
   double worst = 0;
   for (std::size_t c = 0; c < sa.size(); ++c) {
-    if (sa.id[c] >= sa.nReal) continue;
+    if (!isActive(sa.id[c], sa.nReal)) continue;
     const Vec4 q = pb.at(sa.id[c]);
     worst = std::max({worst, std::abs(double(q.x) - sa.posp[c].x), std::abs(double(q.y) - sa.posp[c].y),
                       std::abs(double(q.z) - sa.posp[c].z)});

@@ -37,7 +37,7 @@ void expectEachParticleOnce(const HostState& s) {
   for (std::size_t c = 0; c < s.size(); ++c) {
     ASSERT_LT(s.id[c], s.size());
     ++seen[s.id[c]];
-    if (s.id[c] >= s.nReal) {
+    if (!isActive(s.id[c], s.nReal)) {
       EXPECT_TRUE(std::isinf(s.posp[c].x) && std::isinf(s.posp[c].y) && std::isinf(s.posp[c].z));
     }
   }
@@ -77,7 +77,7 @@ TEST(Sorting, EachPassSortsItsLinesAndKeepsEveryParticle) {
   std::normal_distribution<float> kick(0.0f, 0.006f);
   for (int round = 0; round < 5; ++round) {
     for (std::size_t c = 0; c < s.size(); ++c)
-      if (s.id[c] < s.nReal) {
+      if (isActive(s.id[c], s.nReal)) {
         s.posp[c].x += kick(rng);
         s.posp[c].y += kick(rng);
         s.posp[c].z += kick(rng);

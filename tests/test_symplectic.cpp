@@ -29,7 +29,7 @@ SphParams params() {
   p.mass = kRho0 * 1e-6f;
   p.gravity[2] = float(-kG);
   p.nReal = 100;
-  p.nFluid = 50;  // ids 50 to 99 are boundary particles
+  p.nFluid = 50;  // the boundary particles take ids 50 to 99
   finishWcsphParams(p, std::sqrt(3.0) * 0.01, 20.0 * std::sqrt(kG * 0.3), 0.01, 1e-6, 0.1);
   return p;
 }
@@ -123,7 +123,7 @@ TEST(Symplectic, TheDensityUpdateIsThePadeFormOfTheContinuityEquation) {
 
 TEST(Symplectic, ABoundaryParticleStaysPutAndItsDensityAtOrAboveRho0) {
   const SphParams p = params();
-  const std::uint32_t wall = p.nFluid;  // the first boundary id
+  const std::uint32_t wall = makeCode(ParticleKind::Boundary, p.nFluid);  // the first boundary particle
   const Vec4 pos0{0.1f, 0.2f, 0.3f, 0};
   Vec4 pos = pos0, vel{0, 0, 0, kRho0}, mem{};
   const double dt = 1e-3;

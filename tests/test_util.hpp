@@ -45,7 +45,7 @@ inline std::vector<std::uint32_t> bruteNeighbours(const HostState& s, std::size_
   std::vector<std::uint32_t> out;
   const float h2 = h * h;
   for (std::size_t n = 0; n < s.size(); ++n) {
-    if (n == c || s.id[n] >= s.nReal) continue;
+    if (n == c || !isActive(s.id[n], s.nReal)) continue;
     const float dx = s.posp[c].x - s.posp[n].x, dy = s.posp[c].y - s.posp[n].y, dz = s.posp[c].z - s.posp[n].z;
     if (dx * dx + dy * dy + dz * dz < h2) out.push_back(s.id[n]);
   }

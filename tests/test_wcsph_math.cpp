@@ -19,13 +19,16 @@ constexpr double kDp = 0.01;      // m
 constexpr double kRho0 = 1000.0;  // kg/m^3
 constexpr double kG = 9.81;
 
+// A boundary particle's code (kernels/particle_code.hpp).
+const std::uint32_t kWall = makeCode(ParticleKind::Boundary, 1u << 28);
+
 SphParams lattice(int kernel, double coefh = 1.0, int viscosity = kViscosityArtificial) {
   SphParams p;
   p.rho0 = float(kRho0);
   p.mass = float(kRho0 * kDp * kDp * kDp);
   p.gravity[2] = float(-kG);
   p.nReal = 1u << 30;
-  p.nFluid = 1u << 29;  // ids at and above are boundary particles
+  p.nFluid = 1u << 28;  // the boundary particles' ids follow
   p.kernel = kernel;
   p.viscosityModel = viscosity;
   p.diffusionTerm = kDiffusionFourtakas;
@@ -183,12 +186,12 @@ TEST_P(BothKernels, DensityDiffusionVanishesInAHydrostaticColumnAndSmoothsABump)
   EXPECT_GT(std::fabs(surfaceNoH), 100 * std::fabs(surface));
   EXPECT_LT(std::fabs(surface), 1e-3 * std::fabs(b.diffusion));
   // Near walls (DualSPHysics' DensityDT=2) a boundary neighbour turns the particle's term off.
-  const WcsphAccumulator nearWall = interactAtOrigin(p, zero, kAtRest, bump, p.nFluid);
+  const WcsphAccumulator nearWall = interactAtOrigin(p, zero, kAtRest, bump, kWall);
   EXPECT_TRUE(nearWall.diffusionOff);
   EXPECT_EQ(nearWall.densityRate(), nearWall.ar);
   SphParams full = p;
   full.diffusionTerm = kDiffusionFourtakasFull;
-  EXPECT_FALSE(interactAtOrigin(full, zero, kAtRest, bump, p.nFluid).diffusionOff);
+  EXPECT_FALSE(interactAtOrigin(full, zero, kAtRest, bump, kWall).diffusionOff);
 }
 
 INSTANTIATE_TEST_SUITE_P(Wcsph, BothKernels, ::testing::Values(int(kKernelWendland), int(kKernelCubic)),
@@ -217,17 +220,17 @@ TEST(Wcsph, BoundaryParticlesSeeOnlyFluidAndKeepTheirPlace) {
   acc.addBoundary(pa, va, Vec4{float(kDp), 0, 0, 0}, Vec4{-1.0f, 0, 0, float(kRho0)}, 0, p);
   const float ar = acc.ar;
   EXPECT_GT(ar, 0.0f);
-  acc.addBoundary(pa, va, Vec4{0, float(kDp), 0, 0}, Vec4{0, -1.0f, 0, float(kRho0)}, p.nFluid, p);
+  acc.addBoundary(pa, va, Vec4{0, float(kDp), 0, 0}, Vec4{0, -1.0f, 0, float(kRho0)}, kWall, p);
   EXPECT_EQ(acc.ar, ar);
   // Its step: the density evolves, never under rho0, and it does not move.
   Vec4 pos{0.1f, 0.2f, 0.3f, 0}, vel{0, 0, 0, float(kRho0)}, prev = vel;
   const VerletStep s{1e-4f, 0.5e-8f, 2e-4f, 0};
-  verletParticle(pos, vel, prev, Vec4{5.0f, 5.0f, 5.0f, -100.0f}, p.nFluid, s, p);
+  verletParticle(pos, vel, prev, Vec4{5.0f, 5.0f, 5.0f, -100.0f}, kWall, s, p);
   EXPECT_EQ(pos.x, 0.1f);
   EXPECT_EQ(pos.z, 0.3f);
   EXPECT_EQ(vel.x, 0.0f);
   EXPECT_EQ(vel.w, float(kRho0));
-  verletParticle(pos, vel, prev, Vec4{0, 0, 0, 1000.0f}, p.nFluid, s, p);
+  verletParticle(pos, vel, prev, Vec4{0, 0, 0, 1000.0f}, kWall, s, p);
   EXPECT_NEAR(vel.w, kRho0 + 2e-4 * 1000.0, 1e-3);
   EXPECT_GT(pos.w, 0.0f);
 }

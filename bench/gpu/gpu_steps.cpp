@@ -64,6 +64,7 @@ double median(std::vector<double> v) {
 // Mueller: the fluid block alone, at rest density, in grid order.
 HostState muellerLattice(Block b, const Scene& sc) {
   const std::size_t cells = std::size_t(b.cx) * b.cy * b.cz;
+  requireIdsFit(cells, "gpu_steps: the Mueller lattice");
   HostState s;
   s.dims = {int(b.cx), int(b.cy), int(b.cz)};
   s.nReal = std::uint32_t(cells);
@@ -74,7 +75,7 @@ HostState muellerLattice(Block b, const Scene& sc) {
         const std::size_t c = std::size_t(i) + std::size_t(b.cx) * (std::size_t(j) + std::size_t(b.cy) * k);
         s.posp[c] = {float((i + 0.5) * sc.spacing), float((j + 0.5) * sc.spacing), float((k + 0.5) * sc.spacing), 0.0f};
         s.veld[c] = {0.0f, 0.0f, 0.0f, float(sc.restDensity)};
-        s.id[c] = std::uint32_t(c);
+        s.id[c] = makeCode(ParticleKind::Fluid, std::uint32_t(c));
       }
   return s;
 }
@@ -89,6 +90,7 @@ HostState wcsphLattice(Block b, const Scene& sc, const DerivedPhysics& ph) {
   const SiteLattice l = siteLattice(sc, ph);
   const long nx = long(l.n[0]), ny = long(l.n[1]), nz = long(l.n[2]);
   const std::size_t cells = l.sites();
+  requireIdsFit(cells, "gpu_steps: the tank's lattice");
   const double dp = sc.spacing, top = double(b.cz) * dp, lx = double(b.cx) * dp, ly = double(b.cy) * dp;
   auto site = [&](long i, int a) { return l.origin[a] + (double(i) + 0.5) * dp; };
   auto inside = [&](double v, int a) { return v > sc.boxMin[a] && v < sc.boxMax[a]; };
@@ -119,7 +121,8 @@ HostState wcsphLattice(Block b, const Scene& sc, const DerivedPhysics& ph) {
         const double rho = t == 2 ? 0.0 : rho0 * std::pow(1.0 + p / B, 1.0 / 7.0);
         s.posp[c] = {float(x), float(y), float(z), float(p)};
         s.veld[c] = {0.0f, 0.0f, 0.0f, float(rho)};
-        s.id[c] = next[t]++;
+        const std::uint32_t id = next[t]++;
+        s.id[c] = t == 2 ? id : makeCode(t == 0 ? ParticleKind::Fluid : ParticleKind::Boundary, id);
       }
   s.prev = s.veld;
   s.nReal = count[0] + count[1];

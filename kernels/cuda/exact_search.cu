@@ -111,7 +111,7 @@ __device__ __forceinline__ WarpLane warpLane(ConstStateView src, GridDims g, int
     a.va = src.veld[a.c];
     a.id = src.id[a.c];
   }
-  a.active = a.id < p.nReal;
+  a.active = !isFiller(a.id, p);
   a.fluid = isFluid(a.id, p);
   return a;
 }
@@ -167,7 +167,7 @@ __device__ __forceinline__ void addQueuedPair(WcsphAccumulator& acc, const WarpL
                                               std::uint32_t q, const SphParams& p) {
   const std::uint32_t j = q & ~kBoundaryBit;
   const Vec4 pb = src.posp[j], vb = src.veld[j];
-  const std::uint32_t idb = (q & kBoundaryBit) ? p.nFluid : 0u;  // a boundary or a fluid id
+  const std::uint32_t idb = makeCode((q & kBoundaryBit) ? ParticleKind::Boundary : ParticleKind::Fluid, 0u);
   if (a.fluid) acc.addFluid(a.pa, a.va, pb, vb, idb, p);
   else acc.addBoundary(a.pa, a.va, pb, vb, idb, p);
 }

@@ -130,7 +130,7 @@ inline HostState randomGrid(GridDims d, std::uint32_t seed, double fillerFractio
   std::uniform_real_distribution<float> any(-1.0f, 1.0f);
   const float inf = std::numeric_limits<float>::infinity();
   for (std::size_t c = 0; c < n; ++c) {
-    if (s.id[c] >= s.nReal) {
+    if (!isActive(s.id[c], s.nReal)) {
       s.posp[c] = {inf, inf, inf, 0.0f};
       s.veld[c] = {0.0f, 0.0f, 0.0f, 0.0f};
       continue;

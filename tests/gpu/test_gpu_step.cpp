@@ -35,7 +35,7 @@ void sortingPassesEqualCpu(Simulation& sim) {
   std::mt19937 rng(11);
   std::normal_distribution<float> jitter(0.0f, float(sim.scene().spacing) * 0.3f);
   for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < s.nReal) s.posp[c].x += jitter(rng), s.posp[c].y += jitter(rng), s.posp[c].z += jitter(rng);
+    if (isActive(s.id[c], s.nReal)) s.posp[c].x += jitter(rng), s.posp[c].y += jitter(rng), s.posp[c].z += jitter(rng);
   auto cpu = makeNgridBackend(BackendKind::Cpu, 0);
   auto gpu = makeNgridBackend(BackendKind::Cuda, 0);
   cpu->setParams(sim.params(), sim.stencil());
@@ -156,7 +156,7 @@ TEST_F(GpuTest, FastBuildOneStepWithinTolerance) {
   long n = 0;
   for (std::size_t c = 0; c < a.size(); ++c) {
     ASSERT_EQ(a.id[c], b.id[c]) << "the grid arrangement differs at cell " << c;
-    if (a.id[c] >= a.nReal) continue;
+    if (!isActive(a.id[c], a.nReal)) continue;
     const Vec4 p0 = start.at(a.id[c]);
     const float pa[3] = {a.posp[c].x, a.posp[c].y, a.posp[c].z}, pb[3] = {b.posp[c].x, b.posp[c].y, b.posp[c].z};
     const float q0[3] = {p0.x, p0.y, p0.z};
@@ -188,7 +188,7 @@ double densitySpread(const HostState& s) {
   double sum = 0, sum2 = 0;
   long n = 0;
   for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < s.nReal) sum += s.veld[c].w, sum2 += double(s.veld[c].w) * s.veld[c].w, ++n;
+    if (isActive(s.id[c], s.nReal)) sum += s.veld[c].w, sum2 += double(s.veld[c].w) * s.veld[c].w, ++n;
   const double m = sum / double(n);
   return std::sqrt(std::max(0.0, sum2 / double(n) - m * m)) / m;
 }
@@ -239,7 +239,7 @@ TEST_F(GpuTest, LayersSamplesAndBadCellAsCpu) {
   HostState bad = s;
   std::size_t planted = 0;
   for (std::size_t c = bad.size() / 3; c < bad.size() && planted < 2; c += bad.size() / 5)
-    if (bad.id[c] < bad.nReal) bad.veld[c].x = NAN, ++planted;
+    if (isActive(bad.id[c], bad.nReal)) bad.veld[c].x = NAN, ++planted;
   for (auto* b : {cpu.get(), gpu.get()}) {
     b->load(bad);
     b->density(0, s.dims.nz);

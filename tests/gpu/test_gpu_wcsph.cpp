@@ -314,7 +314,7 @@ TEST_F(GpuTest, FastBuildWcsphOneStepWithinTolerance) {
   long prevDiffer = 0;
   for (std::size_t c = 0; c < a.size(); ++c) {
     ASSERT_EQ(a.id[c], b.id[c]) << "the grid arrangement differs at cell " << c;
-    if (a.id[c] >= a.nReal) continue;
+    if (!isActive(a.id[c], a.nReal)) continue;
     worstX = std::max(worstX, positionErrorOverTolerance(a.posp[c], b.posp[c], x0.at(a.id[c]), 1e-3,
                                                          1e-3 * amax * 0.5 * dt * dt));
     const float va[3] = {a.veld[c].x, a.veld[c].y, a.veld[c].z}, vb[3] = {b.veld[c].x, b.veld[c].y, b.veld[c].z};
@@ -348,7 +348,7 @@ TEST_F(GpuTest, FastBuildWcsphOneStepWithinTolerance) {
 
 bool allFinite(const HostState& s) {
   for (std::size_t c = 0; c < s.size(); ++c)
-    if (s.id[c] < s.nReal) {
+    if (isActive(s.id[c], s.nReal)) {
       const Vec4 p = s.posp[c], v = s.veld[c];
       for (float f : {p.x, p.y, p.z, p.w, v.x, v.y, v.z, v.w})
         if (!std::isfinite(f)) return false;
