@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "hd.hpp"
+#include "particle_fields.hpp"
 #include "particle_state.hpp"
 #include "sph_math.hpp"
 
@@ -13,8 +14,8 @@ namespace ngrid {
 
 // Density and pressure from the finished sum.
 NGRID_HD void finishDensity(const DensityAccumulator& acc, Vec4& pi, Vec4& vi, const SphParams& p) {
-  vi.w = acc.density(p);
-  pi.w = pressureOf(vi.w, p);
+  stateDensity(vi) = acc.density(p);
+  statePressure(pi) = pressureOf(stateDensity(vi), p);
 }
 
 // Integration with the summed acceleration; returns whether the new state is finite.

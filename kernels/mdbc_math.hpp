@@ -26,6 +26,7 @@
 #include <cmath>
 
 #include "hd.hpp"
+#include "particle_fields.hpp"
 #include "particle_state.hpp"
 #include "sph_params.hpp"
 #include "wcsph_math.hpp"
@@ -155,11 +156,11 @@ NGRID_HD void mdbcCell(StateView s, std::size_t c, const Vec4* ghost, const SphP
   const Vec4 g{pb.x + off.x, pb.y + off.y, pb.z + off.z, 0.0f};
   MdbcSums sums;
   neighbours(g, [&](std::size_t n) {
-    if (isFluid(s.id[n], p)) sums.add(g, s.posp[n], s.veld[n].w, p);
+    if (isFluid(s.id[n], p)) sums.add(g, s.posp[n], stateDensity(s.veld[n]), p);
   });
   const float rho = sums.boundaryDensity(off, p);
-  s.veld[c].w = rho;
-  s.posp[c].w = taitPressure(rho, p);
+  stateDensity(s.veld[c]) = rho;
+  statePressure(s.posp[c]) = taitPressure(rho, p);
 }
 
 }  // namespace ngrid

@@ -153,8 +153,8 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
   res[c] = finishInteraction(acc, va, id, p, m);
 }
 
-// A cell's reference: its position at the build, and in .w whether it held a particle in the run
-// then (1) or not (0: a filler, a void cell, an excluded particle).
+// A cell's reference: its position at the build, and in its fourth slot whether it held a particle
+// in the run then (1) or not (0: a filler, a void cell, an excluded particle): heldAtBuild.
 NGRID_HD Vec4 listReference(ConstStateView s, std::size_t c, const SphParams& p) {
   const Vec4 q = s.posp[c];
   return {q.x, q.y, q.z, isFiller(s.id[c], p) ? 0.0f : 1.0f};
@@ -163,13 +163,15 @@ NGRID_HD Vec4 listReference(ConstStateView s, std::size_t c, const SphParams& p)
 // What listDisplacement2 returns for a particle excluded since the build (kernels/excluded.hpp):
 // more than any skin allows, so that the list is built anew without it (and a restart, which finds
 // it excluded, does the same).
+NGRID_HD bool heldAtBuild(const Vec4& ref) { return ref.w != 0.0f; }
+
 constexpr float kExcludedSinceBuild = 1.0e30f;
 
 // The squared displacement of the particle in cell c since the list's reference position of it;
 // 0 for a cell without a real particle (fillers, void cells, excluded particles, which stay put),
 // kExcludedSinceBuild for one excluded since the build.
 NGRID_HD float listDisplacement2(ConstStateView s, std::size_t c, const Vec4& ref, const SphParams& p) {
-  if (isFiller(s.id[c], p)) return ref.w != 0.0f ? kExcludedSinceBuild : 0.0f;
+  if (isFiller(s.id[c], p)) return heldAtBuild(ref) ? kExcludedSinceBuild : 0.0f;
   const Vec4 q = s.posp[c];
   const float dx = q.x - ref.x, dy = q.y - ref.y, dz = q.z - ref.z;
   return dx * dx + dy * dy + dz * dz;

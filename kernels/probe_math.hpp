@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "hd.hpp"
+#include "particle_fields.hpp"
 #include "particle_state.hpp"
 #include "sph_params.hpp"
 #include "wcsph_math.hpp"
@@ -41,14 +42,14 @@ NGRID_HD void addToProbe(const ProbePoint& pr, const Vec4& pj, const Vec4& vj, s
   const float dx = pr.x - pj.x, dy = pr.y - pj.y;
   if (pr.kind == kProbeHeight) {
     const float r2 = dx * dx + dy * dy;
-    if (r2 < p.h2) s0 += double(p.mass / vj.w) * double(kernelValue2d(r2, p));
+    if (r2 < p.h2) s0 += double(p.mass / stateDensity(vj)) * double(kernelValue2d(r2, p));
     return;
   }
   const float dz = pr.z - pj.z;
   const float r2 = dx * dx + dy * dy + dz * dz;
   if (!(r2 < p.h2)) return;
-  const double vw = double(p.mass / vj.w) * double(kernelValue(r2, p));
-  s0 += vw * double(pj.w);
+  const double vw = double(p.mass / stateDensity(vj)) * double(kernelValue(r2, p));
+  s0 += vw * double(statePressure(pj));
   s1 += vw;
 }
 

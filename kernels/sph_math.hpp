@@ -6,6 +6,7 @@
 
 #include "hd.hpp"
 #include "particle_code.hpp"
+#include "particle_fields.hpp"
 #include "particle_state.hpp"
 #include "sph_params.hpp"
 
@@ -44,8 +45,8 @@ struct ForceAccumulator {
       // One division per pair: 1 / (r rho_i rho_j) serves both terms (the viscous one times r).
       const float r = sqrtf(r2);
       const float hr = p.h - r;
-      const float inv = 1.0f / (r * (vi.w * vj.w));
-      const float sp = p.pressureCoef * (pi.w + pj.w) * hr * hr * inv;
+      const float inv = 1.0f / (r * (stateDensity(vi) * stateDensity(vj)));
+      const float sp = p.pressureCoef * (statePressure(pi) + statePressure(pj)) * hr * hr * inv;
       const float sv = p.viscosityCoef * hr * r * inv;
       ax += sp * dx + sv * (vj.x - vi.x);
       ay += sp * dy + sv * (vj.y - vi.y);

@@ -28,6 +28,7 @@
 
 #include "excluded.hpp"
 #include "hd.hpp"
+#include "particle_fields.hpp"
 #include "particle_state.hpp"
 #include "sph_math.hpp"
 #include "sph_params.hpp"
@@ -52,17 +53,17 @@ NGRID_HD float symplecticDensity(float rhoN, float rhoHalf, float rate, float dt
   return rhoN * (2.0f - eps) / (2.0f + eps);
 }
 
-// The predictor for one particle: pos/vel the state at n (pressure and density in .w), res its
+// The predictor for one particle: pos/vel the state at n (with pressure and density), res its
 // interaction's result (acceleration without gravity, density rate); mem becomes (v^n, rho^n) and
 // pos/vel the state at n + 1/2.
 NGRID_HD void symplecticPredict(Vec4& pos, Vec4& vel, Vec4& mem, const Vec4& res, std::uint32_t id,
                                 const SymplecticStage& s, const SphParams& p) {
   mem = vel;
-  float rho = vel.w + s.dtHalf * res.w;
+  float rho = stateDensity(vel) + s.dtHalf * densityRate(res);
   if (isBoundary(id, p)) {
     if (rho < p.rho0) rho = p.rho0;  // a boundary must not pull fluid in
-    vel.w = rho;
-    pos.w = taitPressure(rho, p);
+    stateDensity(vel) = rho;
+    statePressure(pos) = taitPressure(rho, p);
     return;
   }
   const float ax = res.x + p.gravity[0], ay = res.y + p.gravity[1], az = res.z + p.gravity[2];
@@ -70,18 +71,18 @@ NGRID_HD void symplecticPredict(Vec4& pos, Vec4& vel, Vec4& mem, const Vec4& res
   pos.y += vel.y * s.dtHalf;
   pos.z += vel.z * s.dtHalf;
   vel = {vel.x + ax * s.dtHalf, vel.y + ay * s.dtHalf, vel.z + az * s.dtHalf, rho};
-  pos.w = taitPressure(rho, p);
+  statePressure(pos) = taitPressure(rho, p);
 }
 
 // The corrector for one particle: pos/vel the state at n + 1/2, mem (v^n, rho^n) from the
 // predictor, res the interaction's result at n + 1/2; pos/vel become the state at n + 1.
 NGRID_HD void symplecticCorrect(Vec4& pos, Vec4& vel, const Vec4& mem, const Vec4& res, std::uint32_t id,
                                 const SymplecticStage& s, const SphParams& p) {
-  float rho = symplecticDensity(mem.w, vel.w, res.w, s.dt);
+  float rho = symplecticDensity(stateDensity(mem), stateDensity(vel), densityRate(res), s.dt);
   if (isBoundary(id, p)) {
     if (rho < p.rho0) rho = p.rho0;
     vel = {0.0f, 0.0f, 0.0f, rho};
-    pos.w = taitPressure(rho, p);
+    statePressure(pos) = taitPressure(rho, p);
     return;
   }
   const float ax = res.x + p.gravity[0], ay = res.y + p.gravity[1], az = res.z + p.gravity[2];
@@ -90,7 +91,7 @@ NGRID_HD void symplecticCorrect(Vec4& pos, Vec4& vel, const Vec4& mem, const Vec
   pos.y += vy * s.dtHalf;
   pos.z += vz * s.dtHalf;
   vel = {vx, vy, vz, rho};
-  pos.w = taitPressure(rho, p);
+  statePressure(pos) = taitPressure(rho, p);
 }
 
 // One stage of the particle in cell c of s (its memory in s.prev), in place; returns false if its
@@ -106,7 +107,7 @@ NGRID_HD bool symplecticCell(StateView s, const Vec4* res, std::size_t c, const 
     symplecticPredict(pos, vel, mem, res[c], id, st, p);
   } else {
     symplecticCorrect(pos, vel, mem, res[c], id, st, p);
-    if (isFluid(id, p) && densityOut(vel.w, p)) {
+    if (isFluid(id, p) && densityOut(stateDensity(vel), p)) {
       s.id[c] = excludedCode(id);
       return true;
     }

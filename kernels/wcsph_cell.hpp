@@ -6,6 +6,7 @@
 
 #include "excluded.hpp"
 #include "hd.hpp"
+#include "particle_fields.hpp"
 #include "ngrid_gather.hpp"
 #include "particle_state.hpp"
 #include "sph_math.hpp"
@@ -48,7 +49,7 @@ NGRID_HD bool integrateCell(StateView s, const Vec4* res, std::size_t c, const V
   if (isFiller(id, p)) return true;
   Vec4 pos = s.posp[c], vel = s.veld[c], prev = s.prev[c];
   verletParticle(pos, vel, prev, res[c], id, step, p);
-  if (isFluid(id, p) && densityOut(vel.w, p)) {
+  if (isFluid(id, p) && densityOut(stateDensity(vel), p)) {
     s.id[c] = excludedCode(id);
     return true;
   }

@@ -26,6 +26,7 @@
 
 #include "hd.hpp"
 #include "particle_code.hpp"
+#include "particle_fields.hpp"
 #include "particle_state.hpp"
 #include "sph_params.hpp"
 
@@ -110,12 +111,12 @@ struct WcsphAccumulator {
   // same value, without a test at every pair (the warp kernels).
   NGRID_HD void prime(const Vec4& pa, const Vec4& va, const SphParams& p) {
     if (p.kernel == kKernelCubic) {
-      tensileA = tensileTerm(pa.w, va.w);
+      tensileA = tensileTerm(statePressure(pa), stateDensity(va));
       tensileReady = true;
     }
   }
 
-  // A fluid particle a (position pa with pressure in .w, velocity va with density in .w) and one
+  // A fluid particle a (position pa with its pressure, velocity va with its density) and one
   // neighbour b of id idb.
   NGRID_HD void addFluid(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& vb, std::uint32_t idb,
                          const SphParams& p) {
@@ -135,15 +136,15 @@ struct WcsphAccumulator {
     const float r = sqrtf(r2), q = r * p.invKh;
     const float fac = kernelGradFactorAt(r, q, p);
     const float fx = fac * dx, fy = fac * dy, fz = fac * dz;
-    const float rhoA = va.w, rhoB = vb.w, invRhoB = 1.0f / rhoB;
+    const float rhoA = stateDensity(va), rhoB = stateDensity(vb), invRhoB = 1.0f / rhoB;
     // Momentum: pressure.
-    float prs = (pa.w + pb.w) * (invRhoB / rhoA);
+    float prs = (statePressure(pa) + statePressure(pb)) * (invRhoB / rhoA);
     if (p.kernel == kKernelCubic) {
       if (!tensileReady) {  // a's own term, once per particle
-        tensileA = tensileTerm(pa.w, rhoA);
+        tensileA = tensileTerm(statePressure(pa), rhoA);
         tensileReady = true;
       }
-      prs += cubicTensileAt(q, tensileA, pb.w, rhoB, p);
+      prs += cubicTensileAt(q, tensileA, statePressure(pb), rhoB, p);
     }
     const float mp = -p.mass * prs;
     ax += mp * fx;
@@ -198,7 +199,7 @@ struct WcsphAccumulator {
     const float fac = kernelGradFactor(r2, p);
     const float fx = fac * dx, fy = fac * dy, fz = fac * dz;
     const float dvx = va.x - vb.x, dvy = va.y - vb.y, dvz = va.z - vb.z;
-    ar += p.mass * (dvx * fx + dvy * fy + dvz * fz) * (va.w / vb.w);
+    ar += p.mass * (dvx * fx + dvy * fy + dvz * fz) * (stateDensity(va) / stateDensity(vb));
     const float dotR2 = (dx * dvx + dy * dvy + dz * dvz) / (r2 + p.eta2);
     if (dotR2 > visc) visc = dotR2;
   }
@@ -248,20 +249,20 @@ struct VerletStep {
   int euler = 0;      // 1: v^{n+1} = v^n + dt a (and the density likewise), else from v^{n-1}
 };
 
-// Verlet (Euler every verlet_steps) for one particle: pos/vel (state n, pressure and density in .w),
+// Verlet (Euler every verlet_steps) for one particle: pos/vel (state n, with pressure and density),
 // prev (velocity and density of step n-1, becomes those of step n), res (acceleration, density rate).
 NGRID_HD void verletParticle(Vec4& pos, Vec4& vel, Vec4& prev, const Vec4& res, std::uint32_t id, const VerletStep& s,
                              const SphParams& p) {
   const Vec4 base = s.euler ? vel : prev;
-  float rho = base.w + s.dtRate * res.w;
+  float rho = stateDensity(base) + s.dtRate * densityRate(res);
   if (isBoundary(id, p)) {
     // Fixed: DBC's density evolves, never under rho0 (a boundary must not pull fluid in); mDBC's was
     // set from its ghost node before this step's interaction, and stays.
-    if (p.boundaryModel == kBoundaryMdbc) rho = vel.w;
+    if (p.boundaryModel == kBoundaryMdbc) rho = stateDensity(vel);
     else if (rho < p.rho0) rho = p.rho0;
-    prev = {0.0f, 0.0f, 0.0f, vel.w};
+    prev = {0.0f, 0.0f, 0.0f, stateDensity(vel)};
     vel = {0.0f, 0.0f, 0.0f, rho};
-    pos.w = taitPressure(rho, p);
+    statePressure(pos) = taitPressure(rho, p);
     return;
   }
   const float ax = res.x + p.gravity[0], ay = res.y + p.gravity[1], az = res.z + p.gravity[2];
@@ -270,7 +271,7 @@ NGRID_HD void verletParticle(Vec4& pos, Vec4& vel, Vec4& prev, const Vec4& res, 
   pos.z += vel.z * s.dt + az * s.dtHalf2;
   prev = vel;
   vel = {base.x + ax * s.dtRate, base.y + ay * s.dtRate, base.z + az * s.dtRate, rho};
-  pos.w = taitPressure(rho, p);
+  statePressure(pos) = taitPressure(rho, p);
 }
 
 }  // namespace ngrid

@@ -171,7 +171,7 @@ void NgridSolver::restoreList(const std::vector<Vec4>& ref) {
   // A particle excluded since the build: the next interaction would build the list anew, so it does here.
   double excludedSince = 0;
   for (std::size_t c = 0; c < ref.size(); ++c)
-    if (ref[c].w != 0.0f && !isActive(now.id[c], nReal_)) excludedSince = 1;
+    if (heldAtBuild(ref[c]) && !isActive(now.id[c], nReal_)) excludedSince = 1;
   if (maxOverRanks(comm_, excludedSince) > 0) return;
   HostState then = now;
   then.posp = ref;

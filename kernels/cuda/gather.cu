@@ -50,7 +50,7 @@ __device__ __forceinline__ void tiledDensity(const Staged& st, GridDims g, const
       const int e = entryPoisons<CPT>(st, s, poison);
       const Vec4 q = lay[e];
 #pragma unroll
-      for (int c = 0; c < CPT; ++c) acc[c].add(cl.pi[c], Vec4{q.x + poison[c], q.y, q.z, q.w}, p);
+      for (int c = 0; c < CPT; ++c) acc[c].add(cl.pi[c], Vec4{q.x + poison[c], q.y, q.z, statePressure(q)}, p);
     }
   });
 #pragma unroll
@@ -62,7 +62,7 @@ __device__ __forceinline__ void tiledDensity(const Staged& st, GridDims g, const
 
 // A marked neighbour of the forces: its position and pressure (staged), velocity and density.
 struct PosVel {
-  Vec4 q, w;
+  Vec4 posp, veld;
 };
 
 template <int CPT>
@@ -80,7 +80,7 @@ __device__ __forceinline__ void tiledForces(const Staged& st, ConstStateView src
         forEachMarked(
             st, cb, cl.take[c] ? mask[c] : 0u,
             [&](int2 e) { return PosVel{lay[e.x], src.veld[nbase + std::ptrdiff_t(e.y)]}; },
-            [&](const PosVel& n) { acc[c].add(cl.pi[c], cl.vi[c], n.q, n.w, p); });
+            [&](const PosVel& n) { acc[c].add(cl.pi[c], cl.vi[c], n.posp, n.veld, p); });
     }
   });
 #pragma unroll

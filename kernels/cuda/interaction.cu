@@ -17,7 +17,7 @@ namespace {
 
 // A marked neighbour: its position and pressure (staged), velocity and density, and id (its type).
 struct Neighbour {
-  Vec4 q, w;
+  Vec4 posp, veld;
   std::uint32_t id;
 };
 
@@ -40,8 +40,8 @@ __device__ __forceinline__ void interactGroup(const Staged& st, const Vec4* lay,
             return Neighbour{lay[e.x], src.veld[n], src.id[n]};
           },
           [&](const Neighbour& b) {
-            if (fluid) acc[c].addFluid(cl.pi[c], cl.vi[c], b.q, b.w, b.id, p);
-            else acc[c].addBoundary(cl.pi[c], cl.vi[c], b.q, b.w, b.id, p);
+            if (fluid) acc[c].addFluid(cl.pi[c], cl.vi[c], b.posp, b.veld, b.id, p);
+            else acc[c].addBoundary(cl.pi[c], cl.vi[c], b.posp, b.veld, b.id, p);
           });
     }
   }
