@@ -16,6 +16,7 @@ add_executable(ngrid_unit_tests
   test_symplectic.cpp
   test_simulation.cpp
   test_density_out.cpp
+  test_particle_code.cpp
   mpi_test_main.cpp)
 ngrid_floor_includes(ngrid_unit_tests ${NGRID_ALL_FLOORS} tests)
 target_link_libraries(ngrid_unit_tests PRIVATE ngrid_engine GTest::gtest)
@@ -62,6 +63,7 @@ add_executable(ngrid_mpi_tests
   test_mpi_gpu.cpp
   test_mpi_nccl.cpp
   test_mpi_transports.cpp
+  test_mpi_kinds.cpp
   mpi_test_main.cpp)
 ngrid_floor_includes(ngrid_mpi_tests ${NGRID_ALL_FLOORS} tests)
 target_link_libraries(ngrid_mpi_tests PRIVATE ngrid_engine GTest::gtest)

@@ -19,6 +19,7 @@
 #include "io/checkpoint.hpp"
 #include "io/output_dir.hpp"
 #include "mpi/collective.hpp"
+#include "test_kinds.hpp"
 #include "test_state.hpp"
 #include "io/snapshot_writer.hpp"
 #include "io/build_info.hpp"
@@ -1096,6 +1097,43 @@ TEST(Checkpoint, ARestartedRunEqualsTheUninterruptedOneBitForBit) {
   EXPECT_EQ(b.step(), 60);
   EXPECT_TRUE(test::sameState(a.fetch(), b.fetch()));
   EXPECT_FALSE(test::sameState(a.fetch(), d.state));  // the fluid moved after the checkpoint
+  removeShared(dir);
+}
+
+TEST(Checkpoint, TheParticleKindSurvivesARestartAndFormat5IsRefused) {
+  const std::string dir = sharedDir("ckpt_kinds");
+  const std::string path = dir + "/ckpt_r" + std::to_string(world().rank) + ".h5";
+  const Scene scene = defaultScene({"physics.spacing=0.05"});
+  SimulationOptions opt;
+  opt.backend = "cpu";
+  Simulation a(scene, opt);
+  for (int i = 0; i < 5; ++i) a.advance();
+  const std::uint32_t nFluid = a.params().nFluid, nBound = a.particles() - nFluid;
+  io::CheckpointData d;
+  d.state = a.fetch();
+  d.step = a.step();
+  d.time = a.time();
+  d.scene = scene.sourceText;
+  io::writeCheckpoint(path, Comm::self(), d);
+  const io::CheckpointData r = io::readCheckpoint(path, Comm::self());
+  const test::KindCensus read = test::kindCensus(r.state, nFluid);
+  EXPECT_EQ(read.wrong, 0);
+  EXPECT_EQ(read.boundary, nBound);
+  RunPoint at;
+  at.step = r.step;
+  at.time = r.time;
+  Simulation b(scene, opt);
+  b.restore(at, r.state);
+  const test::KindCensus restarted = test::kindCensus(b.fetch(), nFluid);
+  EXPECT_EQ(restarted.wrong, 0);
+  EXPECT_EQ(restarted.boundary, nBound);
+  EXPECT_EQ(restarted.fluid, nFluid);
+  // Format 5 stored plain ids, boundary particles told by their range: refused, saying why.
+  const std::string old = dir + "/format5_r" + std::to_string(world().rank) + ".h5";
+  damage(path, old, -1, -1);
+  rewriteAttr(old, "ngrid_checkpoint", H5T_NATIVE_INT64, std::int64_t(5));
+  expectThrowWith([&] { io::readCheckpoint(old, Comm::self()); }, "checkpoint format 5");
+  expectThrowWith([&] { io::readCheckpoint(old, Comm::self()); }, "its ids carry no particle kind");
   removeShared(dir);
 }
 
