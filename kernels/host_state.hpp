@@ -12,7 +12,7 @@ namespace ngrid {
 struct HostState {
   GridDims dims;                  // for the neighbourhood grid: cells = posp.size()
   std::vector<Vec4> posp, veld;   // (x, y, z, pressure), (vx, vy, vz, density)
-  std::vector<std::uint32_t> id;  // ids >= nReal are fillers
+  std::vector<std::uint32_t> id;  // particle codes (kernels/particle_code.hpp): kind and id; ids >= nReal are fillers
   // The model's memory of the step before, per cell (WCSPH's Verlet: velocity and density of step
   // n - 1), kept when withPrev; it travels with its particle wherever the particle goes.
   std::vector<Vec4> prev;
@@ -22,7 +22,7 @@ struct HostState {
   // Empty when none travels; only fetches that ask for it fill it, and no re-layout keeps it.
   std::vector<Vec4> listRef;
   std::uint32_t nReal = 0;
-  std::uint32_t nBound = 0;       // the last nBound real ids are fixed boundary particles
+  std::uint32_t nBound = 0;       // of the real particles, how many are of kind ParticleKind::Boundary
 
   std::size_t size() const { return posp.size(); }
   std::uint32_t nFluid() const { return nReal - nBound; }
@@ -56,7 +56,7 @@ struct HostState {
   ConstStateView cview() const { return {posp.data(), veld.data(), id.data(), withPrev ? prev.data() : nullptr}; }
 };
 
-// The real particles of s (ids below nReal, and the excluded ones: kernels/excluded.hpp) in their
+// The real particles of s (holdsParticle: those in the run and the excluded ones) in their
 // order, with no grid: what the comparator keeps of the state it is given.
 inline HostState realParticles(const HostState& s) {
   HostState real;

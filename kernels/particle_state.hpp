@@ -1,5 +1,6 @@
 // The particle state as the grid stores it: one particle per cell, in grid order.
-// posp = (x, y, z, pressure), veld = (vx, vy, vz, density), id. 36 bytes per particle and buffer.
+// posp = (x, y, z, pressure), veld = (vx, vy, vz, density) (the slots named in particle_fields.hpp),
+// id (the particle code: kind and id, particle_code.hpp). 36 bytes per particle and buffer.
 #pragma once
 #include <cstddef>
 #include <cstdint>

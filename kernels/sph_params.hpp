@@ -26,8 +26,9 @@ struct SphParams {
   float mass = 0;               // particle mass (kg)
   float rho0 = 0;               // rest density (kg/m^3)
   float gravity[3] = {0, 0, 0}; // m/s^2
-  std::uint32_t nReal = 0;      // ids >= nReal are inactive filler cells
-  std::uint32_t nFluid = 0;     // ids < nFluid are fluid; nFluid <= id < nReal fixed boundary particles
+  std::uint32_t nReal = 0;      // ids >= nReal are inactive cells (fillers, voids): kernels/particle_code.hpp
+  std::uint32_t nFluid = 0;     // how many are fluid (the kind is in each code); the boundary particles'
+                                // ids follow theirs, so mDBC's ghosts are indexed by id - nFluid
 
   // ---- physics.model = "mueller" (kernels/sph_math.hpp) ----
   float stiffness = 0;          // k in p = k (rho - rho0) (m^2/s^2)

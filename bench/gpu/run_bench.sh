@@ -138,9 +138,9 @@ item_gathers() {
 
 item_largest() {
   card_have "$STEPS" "largest" && card_fits 100 "largest N" || return
-  local mem big
-  mem=$(nvidia-smi --query-gpu=memory.total --format=csv,noheader,nounits 2>/dev/null | head -1)
-  big=${BIG:-$(( ${mem:-0} > 120000 ? 1610612736 : 1073741824 ))}
+  local big
+  # The particle code's id range (kernels/particle_code.hpp: 2^29 cells) caps N below what the card holds.
+  big=${BIG:-536870912}
   card_run steps_big.log 300 "$STEPS" --sizes "$big" --steps 3 --warmup 1
   card_result "ngrid_gpu_steps at $big particles" $?
   card_quote "$O/steps_big.log" '^\| (ngrid|uniform)|rror' 3
