@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "kernels/host_state.hpp"
+#include "kernels/particle_fields.hpp"
 
 namespace ngrid::io {
 
@@ -27,8 +28,8 @@ struct PackedParticles {
       if (!isActive(s.id[c], s.nReal)) continue;
       pos.insert(pos.end(), {s.posp[c].x, s.posp[c].y, s.posp[c].z});
       vel.insert(vel.end(), {s.veld[c].x, s.veld[c].y, s.veld[c].z});
-      rho.push_back(s.veld[c].w);
-      pr.push_back(s.posp[c].w);
+      rho.push_back(stateDensity(s.veld[c]));
+      pr.push_back(statePressure(s.posp[c]));
       id.push_back(idOf(s.id[c]));
       type.push_back(std::uint8_t(kindOf(s.id[c])));
     }

@@ -1,6 +1,7 @@
 #include "diagnostics.hpp"
 
 #include "kernels/excluded.hpp"
+#include "kernels/particle_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -48,13 +49,14 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
     d.kinetic += 0.5 * m * (double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
     d.potential -= m * (double(p.gravity[0]) * (x.x - p.lo[0]) + double(p.gravity[1]) * (x.y - p.lo[1]) +
                         double(p.gravity[2]) * (x.z - p.lo[2]));
-    d.densityMin = std::min(d.densityMin, double(v.w));
-    d.densityMax = std::max(d.densityMax, double(v.w));
+    const float rho = stateDensity(v);
+    d.densityMin = std::min(d.densityMin, double(rho));
+    d.densityMax = std::max(d.densityMax, double(rho));
     d.maxPosition = {std::max(d.maxPosition[0], double(x.x)), std::max(d.maxPosition[1], double(x.y)),
                      std::max(d.maxPosition[2], double(x.z))};
     if (scene && scene->model == kModelWcsph && crossed(x, *scene)) ++d.escaped;
-    sum += v.w;
-    sum2 += double(v.w) * v.w;
+    sum += rho;
+    sum2 += double(rho) * rho;
     ++n;
   }
   if (n > 0) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "kernels/particle_fields.hpp"
 #include "io/checkpoint.hpp"
 #include "mpi/collective.hpp"
 
@@ -14,13 +15,13 @@ std::string describeNonFinite(const HostState& s) {
   for (std::size_t c = 0; c < s.size(); ++c) {
     if (!isActive(s.id[c], s.nReal)) continue;  // fillers and void cells carry +inf keys
     const Vec4 p = s.posp[c], v = s.veld[c];
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w) && std::isfinite(v.x) &&
-        std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w))
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(statePressure(p)) && std::isfinite(v.x) &&
+        std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(stateDensity(v)))
       continue;
     std::ostringstream os;
     os.precision(9);
     os << "particle id " << idOf(s.id[c]) << " has position (" << p.x << ", " << p.y << ", " << p.z << "), velocity (" << v.x
-       << ", " << v.y << ", " << v.z << "), density " << v.w << ", pressure " << p.w;
+       << ", " << v.y << ", " << v.z << "), density " << stateDensity(v) << ", pressure " << statePressure(p);
     return os.str();
   }
   return "";

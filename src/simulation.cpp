@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kernels/particle_fields.hpp"
 #include "ngrid_solver.hpp"
 #include "mpi/slab_transfer.hpp"
 #include "mpi/transport.hpp"
@@ -267,7 +268,7 @@ std::string nonFiniteMessage(const HostState& s, long long bad, long step, doubl
   if (bad >= 0 && bad < (long long)s.size()) {
     const Vec4 p = s.posp[bad], v = s.veld[bad];
     os << ": particle id " << s.id[bad] << " has position (" << p.x << ", " << p.y << ", " << p.z << "), velocity ("
-       << v.x << ", " << v.y << ", " << v.z << "), density " << v.w << ", pressure " << p.w
+       << v.x << ", " << v.y << ", " << v.z << "), density " << stateDensity(v) << ", pressure " << statePressure(p)
        << "; try a smaller physics.dt or a larger physics.viscosity";
   }
   return os.str();
