@@ -34,8 +34,8 @@ struct CellCosts {
 };
 
 // The cells of each kind in each layer of a grid-ordered state (dims.nz layers of nx * ny cells):
-// fluid and boundary particles in the run (their kinds, kernels/particle_code.hpp), void (inactive, at a finite position); fillers
-// (+inf positions) are counted in none.
+// fluid and boundary particles in the run (their codes' kinds, kernels/particle_code.hpp), void
+// (inactive, at a finite position); fillers (+inf positions) are counted in none.
 struct LayerCensus {
   std::vector<double> fluid, boundary, voids;
   int layers() const { return int(fluid.size()); }
