@@ -100,14 +100,14 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
                                             const SearchEntry* entries, const std::uint32_t* binStart,
                                             const SphParams& p, Put&& put) {
   const std::uint32_t id = s.id[c];
-  if (id >= p.nReal) return 0;
+  if (isFiller(id, p)) return 0;
   const Vec4 pa = s.posp[c];
   std::uint32_t n = 0;
   const bool aBoundary = isBoundary(id, p);
   forEachExactNeighbour(listSpec, entries, binStart, pa, aBoundary, [&](std::size_t j) {
     if (j == c) return;
     const std::uint32_t idj = s.id[j];
-    if (aBoundary ? !isFluid(idj, p) : idj >= p.nReal) return;
+    if (aBoundary ? !isFluid(idj, p) : isFiller(idj, p)) return;
     const Vec4 pb = s.posp[j];
     const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
     if (dx * dx + dy * dy + dz * dz < listSpec.reach2) {
@@ -153,23 +153,25 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
   res[c] = finishInteraction(acc, va, id, p, m);
 }
 
-// A cell's reference: its position at the build, and in .w whether it held a particle in the run
-// then (1) or not (0: a filler, a void cell, an excluded particle).
+// A cell's reference: its position at the build, and in its fourth slot whether it held a particle
+// in the run then (1) or not (0: a filler, a void cell, an excluded particle): heldAtBuild.
 NGRID_HD Vec4 listReference(ConstStateView s, std::size_t c, const SphParams& p) {
   const Vec4 q = s.posp[c];
-  return {q.x, q.y, q.z, s.id[c] < p.nReal ? 1.0f : 0.0f};
+  return {q.x, q.y, q.z, isFiller(s.id[c], p) ? 0.0f : 1.0f};
 }
 
 // What listDisplacement2 returns for a particle excluded since the build (kernels/excluded.hpp):
 // more than any skin allows, so that the list is built anew without it (and a restart, which finds
 // it excluded, does the same).
+NGRID_HD bool heldAtBuild(const Vec4& ref) { return ref.w != 0.0f; }
+
 constexpr float kExcludedSinceBuild = 1.0e30f;
 
 // The squared displacement of the particle in cell c since the list's reference position of it;
 // 0 for a cell without a real particle (fillers, void cells, excluded particles, which stay put),
 // kExcludedSinceBuild for one excluded since the build.
 NGRID_HD float listDisplacement2(ConstStateView s, std::size_t c, const Vec4& ref, const SphParams& p) {
-  if (s.id[c] >= p.nReal) return ref.w != 0.0f ? kExcludedSinceBuild : 0.0f;
+  if (isFiller(s.id[c], p)) return heldAtBuild(ref) ? kExcludedSinceBuild : 0.0f;
   const Vec4 q = s.posp[c];
   const float dx = q.x - ref.x, dy = q.y - ref.y, dz = q.z - ref.z;
   return dx * dx + dy * dy + dz * dz;

@@ -1,6 +1,7 @@
 #include "diagnostics.hpp"
 
 #include "kernels/excluded.hpp"
+#include "kernels/particle_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -52,7 +53,7 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
   const std::optional<Walls> w = walls ? std::optional<Walls>(std::in_place, *scene) : std::nullopt;
   for (std::size_t c = 0; c < s.size(); ++c) {
     if (isExcluded(s.id[c])) ++d.excluded;  // out of the sums: DualSPHysics leaves its excluded particles out too
-    if (s.id[c] >= p.nFluid) continue;  // boundary particles, fillers and excluded particles
+    if (!isFluid(s.id[c], p)) continue;  // boundary particles, fillers and excluded particles
     const Vec4& x = s.posp[c];
     const Vec4& v = s.veld[c];
     d.mass += m;
@@ -62,13 +63,14 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
     d.kinetic += 0.5 * m * (double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
     d.potential -= m * (double(p.gravity[0]) * (x.x - p.lo[0]) + double(p.gravity[1]) * (x.y - p.lo[1]) +
                         double(p.gravity[2]) * (x.z - p.lo[2]));
-    d.densityMin = std::min(d.densityMin, double(v.w));
-    d.densityMax = std::max(d.densityMax, double(v.w));
+    const float rho = stateDensity(v);
+    d.densityMin = std::min(d.densityMin, double(rho));
+    d.densityMax = std::max(d.densityMax, double(rho));
     d.maxPosition = {std::max(d.maxPosition[0], double(x.x)), std::max(d.maxPosition[1], double(x.y)),
                      std::max(d.maxPosition[2], double(x.z))};
     if (w && w->crossed(x)) ++d.escaped;
-    sum += v.w;
-    sum2 += double(v.w) * v.w;
+    sum += rho;
+    sum2 += double(rho) * rho;
     ++n;
   }
   if (n > 0) {

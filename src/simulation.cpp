@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kernels/particle_fields.hpp"
 #include "ngrid_solver.hpp"
 #include "mpi/slab_transfer.hpp"
 #include "mpi/transport.hpp"
@@ -268,7 +269,7 @@ std::string nonFiniteMessage(const HostState& s, long long bad, long step, doubl
   if (bad >= 0 && bad < (long long)s.size()) {
     const Vec4 p = s.posp[bad], v = s.veld[bad];
     os << ": particle id " << s.id[bad] << " has position (" << p.x << ", " << p.y << ", " << p.z << "), velocity ("
-       << v.x << ", " << v.y << ", " << v.z << "), density " << v.w << ", pressure " << p.w
+       << v.x << ", " << v.y << ", " << v.z << "), density " << stateDensity(v) << ", pressure " << statePressure(p)
        << "; try a smaller physics.dt or a larger physics.viscosity";
   }
   return os.str();
@@ -416,7 +417,7 @@ HostState Simulation::fetchWithList() {
 std::vector<long long> Simulation::activeParticlesPerRank() {
   const HostState s = fetchLocal();
   long long n = 0;
-  for (std::size_t c = 0; c < s.size(); ++c) n += s.id[c] < params_.nReal ? 1 : 0;
+  for (std::size_t c = 0; c < s.size(); ++c) n += isActive(s.id[c], params_.nReal) ? 1 : 0;
   return allGather(comm_, n);
 }
 
@@ -448,7 +449,7 @@ bool Simulation::relayout(const std::string& reason, double recallBefore) {
       oldLayer.assign(params_.nReal, 0);
       const std::size_t layer = std::size_t(s.dims.nx) * std::size_t(s.dims.ny);
       for (std::size_t c = 0; c < s.size(); ++c)
-        if (s.id[c] < params_.nReal) oldLayer[s.id[c]] = int(c / layer);
+        if (isActive(s.id[c], params_.nReal)) oldLayer[idOf(s.id[c])] = int(c / layer);
     }
     dec.to = gridFor(s, newVoids);
     RelayoutChoice best =
@@ -492,13 +493,13 @@ bool Simulation::relayout(const std::string& reason, double recallBefore) {
       modelSum += model[k];
     }
     const double voidCost = (modelSum > 0 ? measuredSum / modelSum : 1.0) * costs_.voidCell;
-    const std::uint32_t nFluid = params_.nFluid;
     const std::size_t layer = std::size_t(chosen.dims.nx) * std::size_t(chosen.dims.ny);
     work.assign(std::size_t(chosen.dims.nz), 0.0);
     for (std::size_t c = 0; c < chosen.size(); ++c) {
       const std::uint32_t id = chosen.id[c];
       double w = 0;
-      if (id < params_.nReal) w = perUnit[oldLayer[id]] * (id < nFluid ? costs_.fluid : costs_.boundary);
+      if (isActive(id, params_.nReal))
+        w = perUnit[oldLayer[idOf(id)]] * (isFluid(id, params_) ? costs_.fluid : costs_.boundary);
       else if (std::isfinite(chosen.posp[c].x)) w = voidCost;
       work[c / layer] += w;
     }

@@ -78,7 +78,7 @@ __device__ void offerEntryCells(ConstStateView s, const WarpBox& q, std::uint32_
     const float bz = __shfl_sync(kWarpAll, pb.z, t);
     const std::uint32_t ib = __shfl_sync(kWarpAll, idb, t);
     const std::size_t j = std::size_t(c0) + std::size_t(t);
-    if (!take || j == me.c || (me.boundary ? !isFluid(ib, p) : ib >= p.nReal)) continue;
+    if (!take || j == me.c || (me.boundary ? !isFluid(ib, p) : isFiller(ib, p))) continue;
     const float dx = me.pa.x - bx, dy = me.pa.y - by, dz = me.pa.z - bz;
     if (dx * dx + dy * dy + dz * dz < spec.reach2) {
       put(listEntry(j, isBoundary(ib, p)));
@@ -126,8 +126,8 @@ __device__ std::uint32_t warpListCandidates(ConstStateView s, std::size_t c, boo
                                             const std::uint32_t* binStart, const SphParams& p, Put&& put) {
   ListLane me;
   me.c = c;
-  const std::uint32_t id = valid ? s.id[c] : p.nReal;
-  const bool real = id < p.nReal;
+  const std::uint32_t id = valid ? s.id[c] : 0u;
+  const bool real = valid && !isFiller(id, p);
   if (real) {
     me.pa = s.posp[c];
     me.boundary = isBoundary(id, p);
