@@ -3,8 +3,8 @@
 // packs its type with its mk:
 //
 //   bit  31      excluded: the particle left the run (kernels/excluded.hpp)
-//   bits 29..30  its kind (ParticleKind)
-//   bits  0..28  its id: 0 .. nReal - 1 a particle of the scene; nReal and above a cell that holds
+//   bit  30      its kind (ParticleKind)
+//   bits  0..29  its id: 0 .. nReal - 1 a particle of the scene; nReal and above a cell that holds
 //                none (a void cell, src/void_cells.hpp, or a filler), whose kind bits are 0
 //
 // No new array: the kind travels with the id wherever a cell goes (sorts, halos, slab transfers,
@@ -20,21 +20,22 @@
 
 namespace ngrid {
 
-// What a particle is. The values are stored in checkpoints: append, never renumber. Two values are
-// free for what comes next (a moving wall, a floating solid).
+// What a particle is. The values are stored in checkpoints: append, never renumber. One bit holds
+// them, so that a run keeps 2^30 ids (the 1024^3 runs of bench/README.md); a third kind (a moving
+// wall, a floating solid) takes a second bit, kKindShift 29 and half the ids, and a checkpoint format.
 enum class ParticleKind : std::uint32_t {
   Fluid = 0,
   Boundary = 1,  // a fixed wall or solid particle (DBC, mDBC)
 };
 
 namespace code_layout {
-constexpr int kKindShift = 29;
-constexpr std::uint32_t kKindMask = 3u << kKindShift;
+constexpr int kKindShift = 30;
+constexpr std::uint32_t kKindMask = 1u << kKindShift;
 constexpr std::uint32_t kExcludedBit = 1u << 31;
 constexpr std::uint32_t kIdMask = (1u << kKindShift) - 1u;
 }  // namespace code_layout
 
-// How many ids a run can hold, 2^29 = 536,870,912: every cell of the global grid takes one
+// How many ids a run can hold, 2^30 = 1,073,741,824: every cell of the global grid takes one
 // (particles, void cells and fillers alike).
 constexpr std::uint64_t kIdLimit = std::uint64_t(code_layout::kIdMask) + 1u;
 
@@ -75,7 +76,7 @@ NGRID_HD bool isFiller(std::uint32_t code, const SphParams& p) { return !isActiv
 inline void requireIdsFit(std::uint64_t count, const std::string& what) {
   if (count > kIdLimit)
     throw std::length_error(what + ": " + std::to_string(count) + " ids exceed the id range (" +
-                            std::to_string(kIdLimit) + ", 29 bits of the particle code, kernels/particle_code.hpp)");
+                            std::to_string(kIdLimit) + ", 30 bits of the particle code, kernels/particle_code.hpp)");
 }
 // Host only: the code of particle `id` of `kind`, refused beyond the id range.
 inline std::uint32_t checkedCode(ParticleKind kind, std::uint64_t id) {

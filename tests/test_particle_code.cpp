@@ -21,10 +21,10 @@ namespace {
 
 static_assert(kindOf(makeCode(ParticleKind::Boundary, 7u)) == ParticleKind::Boundary, "constexpr: the kind");
 static_assert(idOf(makeCode(ParticleKind::Boundary, 7u)) == 7u, "constexpr: the id");
-static_assert(kIdLimit == (std::uint64_t(1) << 29), "29 bits of id");
+static_assert(kIdLimit == (std::uint64_t(1) << 30), "30 bits of id");
 
 const std::uint32_t kIds[] = {0u, 1u, 12345u, 1u << 20, std::uint32_t(kIdLimit - 1)};
-const ParticleKind kKinds[] = {ParticleKind::Fluid, ParticleKind::Boundary, ParticleKind(2), ParticleKind(3)};
+const ParticleKind kKinds[] = {ParticleKind::Fluid, ParticleKind::Boundary};
 
 void expectThrowWith(void (*f)(), const std::string& part) {
   try {
@@ -105,17 +105,17 @@ TEST(ParticleCode, SetupTagsTheBoundaryParticlesItMakes) {
 }
 
 TEST(ParticleCode, AnIdBeyondTheRangeIsRefusedWithTheLimit) {
-  expectThrowWith([] { checkedCode(ParticleKind::Fluid, kIdLimit); }, "exceed the id range (536870912");
+  expectThrowWith([] { checkedCode(ParticleKind::Fluid, kIdLimit); }, "exceed the id range (1073741824");
   expectThrowWith([] { checkedCode(ParticleKind::Boundary, std::uint64_t(1) << 31); }, "particle id 2147483648");
-  expectThrowWith([] { requireIdsFit(kIdLimit + 1, "a grid"); }, "a grid: 536870913 ids exceed the id range");
+  expectThrowWith([] { requireIdsFit(kIdLimit + 1, "a grid"); }, "a grid: 1073741825 ids exceed the id range");
   EXPECT_NO_THROW(requireIdsFit(kIdLimit, "a grid"));
-  // The scene: 10^9 lattice points fit memory (no limit here) but not the id range, refused before any loop.
+  // The scene: 2 10^9 lattice points fit memory (no limit here) but not the id range, refused before any loop.
   expectThrowWith(
       [] {
         Scene s = defaultScene({"physics.model=mueller"});
         double volume = 1;
         for (int a = 0; a < 3; ++a) volume *= s.boxMax[a] - s.boxMin[a];
-        s.spacing = std::cbrt(volume / 1e9);
+        s.spacing = std::cbrt(volume / 2e9);
         for (FluidBlock& b : s.fluid) b.min = s.boxMin, b.max = s.boxMax;
         countParticles(s, DerivedPhysics{false}, std::size_t(-1));
       },
@@ -126,7 +126,7 @@ TEST(ParticleCode, AnIdBeyondTheRangeIsRefusedWithTheLimit) {
         HostState s;
         s.nReal = 1;
         s.resize(1);
-        placeInGrid(s, GridDims{1024, 1024, 1024});
+        placeInGrid(s, GridDims{1024, 1024, 1025});
       },
       "ids exceed the id range");
 }

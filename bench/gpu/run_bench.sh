@@ -139,8 +139,8 @@ item_gathers() {
 item_largest() {
   card_have "$STEPS" "largest" && card_fits 100 "largest N" || return
   local big
-  # The particle code's id range (kernels/particle_code.hpp: 2^29 cells) caps N below what the card holds.
-  big=${BIG:-536870912}
+  # The particle code's id range (kernels/particle_code.hpp: 2^30 cells) caps N (an H200 held 1.5 times that).
+  big=${BIG:-1073741824}
   card_run steps_big.log 300 "$STEPS" --sizes "$big" --steps 3 --warmup 1
   card_result "ngrid_gpu_steps at $big particles" $?
   card_quote "$O/steps_big.log" '^\| (ngrid|uniform)|rror' 3
