@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <optional>
 
 namespace ngrid {
 
@@ -16,11 +15,12 @@ namespace {
 // blocks, read once per call (not a string compare per particle and face).
 struct Walls {
   bool lower[3] = {false, false, false}, upper[3] = {false, false, false};
-  const Scene& scene;
-  explicit Walls(const Scene& sc) : scene(sc) {
+  const Scene* scene = nullptr;  // none: nothing counts as crossed (the Mueller model, no scene)
+  explicit Walls(const Scene* sc) : scene(sc && sc->model == kModelWcsph ? sc : nullptr) {
+    if (!scene) return;
     static const char* lowerName[3] = {"x-", "y-", "z-"};
     static const char* upperName[3] = {"x+", "y+", "z+"};
-    for (const std::string& f : sc.boundaryFaces)
+    for (const std::string& f : scene->boundaryFaces)
       for (int a = 0; a < 3; ++a) {
         lower[a] = lower[a] || f == lowerName[a];
         upper[a] = upper[a] || f == upperName[a];
@@ -28,10 +28,11 @@ struct Walls {
   }
   // Whether a fluid particle at x has crossed one of them.
   bool crossed(const Vec4& x) const {
+    if (!scene) return false;
     const double v[3] = {x.x, x.y, x.z};
     for (int a = 0; a < 3; ++a)
-      if ((lower[a] && v[a] < scene.boxMin[a]) || (upper[a] && v[a] > scene.boxMax[a])) return true;
-    for (const SolidBlock& b : scene.solids)
+      if ((lower[a] && v[a] < scene->boxMin[a]) || (upper[a] && v[a] > scene->boxMax[a])) return true;
+    for (const SolidBlock& b : scene->solids)
       if (v[0] > b.min[0] && v[0] < b.max[0] && v[1] > b.min[1] && v[1] < b.max[1] && v[2] > b.min[2] &&
           v[2] < b.max[2])
         return true;
@@ -49,8 +50,7 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
   double sum = 0, sum2 = 0;
   long long n = 0;
   const double m = p.mass;
-  const bool walls = scene && scene->model == kModelWcsph;
-  const std::optional<Walls> w = walls ? std::optional<Walls>(std::in_place, *scene) : std::nullopt;
+  const Walls walls(scene);
   for (std::size_t c = 0; c < s.size(); ++c) {
     if (isExcluded(s.id[c])) ++d.excluded;  // out of the sums: DualSPHysics leaves its excluded particles out too
     if (!isFluid(s.id[c], p)) continue;  // boundary particles, fillers and excluded particles
@@ -68,7 +68,7 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
     d.densityMax = std::max(d.densityMax, double(rho));
     d.maxPosition = {std::max(d.maxPosition[0], double(x.x)), std::max(d.maxPosition[1], double(x.y)),
                      std::max(d.maxPosition[2], double(x.z))};
-    if (w && w->crossed(x)) ++d.escaped;
+    if (walls.crossed(x)) ++d.escaped;
     sum += rho;
     sum2 += double(rho) * rho;
     ++n;
