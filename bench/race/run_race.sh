@@ -33,7 +33,8 @@ usage: bench/race/run_race.sh [OUTDIR] [options]
   --steps N           steps of every run (default 1000)
   --codes "CODE ..."  of $CODES_KNOWN (default "dsph grid uniform"; grid-X is the exact
                       grid with gpu.gather = X, gridk-X with gpu.exact_kernel = X,
-                      gridl-X with grid.list_skin = X, gridw-X with gpu.list_walk = X)
+                      gridl-X with grid.list_skin = X (any skin), gridw-X with
+                      gpu.list_walk = X, gridb-warp / gridb-thread with gpu.list_build)
   --codes-fine "..."  the codes at dp < 0.004 (default: --codes)
   --dsph-opts "OPTS"  DualSPHysics' options (default "-cellmode:h", its fastest)
 EOF
