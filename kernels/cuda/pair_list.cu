@@ -44,19 +44,28 @@ __global__ void countCandidates(ConstStateView s, std::size_t first, std::size_t
   }
 }
 
-__global__ void fillCandidates(ConstStateView s, PairListView l, std::size_t cells, bool warp, std::uint32_t nx,
-                               ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
-                               SphParams p, std::uint32_t* slots, Vec4* ref, BadFlags* bad) {
-  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  const bool valid = i < cells;
+// List cell i's candidates into its slots, whose number the list already holds (l.count); a cell
+// that finds another number is reported (bad, with `check`). Every lane of the warp calls it.
+__device__ void fillCounted(ConstStateView s, const PairListView& l, std::size_t i, bool valid, bool warp,
+                            std::uint32_t nx, const ExactSearchSpec& spec, const SearchEntry* entries,
+                            const std::uint32_t* binStart, const SphParams& p, std::uint32_t* slots, BadFlags* bad,
+                            int check) {
   const std::size_t c = l.first + i;
-  if (valid) ref[i] = listReference(s, c, p);
   std::uint64_t slot = valid ? listSlot(l, c, 0) : 0;
   const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p, [&](std::uint32_t e) {
     slots[slot] = e;
     slot += kListGroup;
   });
-  if (valid && n != l.count[i]) markBad(bad, 1, (long long)c);
+  if (valid && n != l.count[i]) markBad(bad, check, (long long)c);
+}
+
+__global__ void fillCandidates(ConstStateView s, PairListView l, std::size_t cells, bool warp, std::uint32_t nx,
+                               ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
+                               SphParams p, std::uint32_t* slots, Vec4* ref, BadFlags* bad) {
+  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  const bool valid = i < cells;
+  if (valid) ref[i] = listReference(s, l.first + i, p);
+  fillCounted(s, l, i, valid, warp, nx, spec, entries, binStart, p, slots, bad, 1);
 }
 
 // The one-pass build: each group's slots from the last build's widths, with room to spare (room of
@@ -80,8 +89,8 @@ __global__ void onePassCapacities(const std::uint64_t* lastWidths, std::size_t g
 // count, the group's width for the next build and, where a cell has more candidates than its group
 // has room for, *overflow (the build then moves that group and fills it again, refillOverflowing).
 __global__ void fillCandidatesCapped(ConstStateView s, PairListView l, std::size_t cells, std::size_t groups,
-                                     bool warp, std::uint32_t nx, ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
-                                     SphParams p, std::uint32_t* count, std::uint32_t* slots, Vec4* ref,
+                                     bool warp, std::uint32_t nx, ExactSearchSpec spec, const SearchEntry* entries,
+                                     const std::uint32_t* binStart, SphParams p, std::uint32_t* count, std::uint32_t* slots, Vec4* ref,
                                      std::uint64_t* widths, unsigned long long* total, unsigned* overflow) {
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   const bool valid = i < cells;
@@ -128,20 +137,13 @@ __global__ void moveOverflowing(const std::uint64_t* widths, const std::uint64_t
 // Fills again the groups moved by moveOverflowing (whole warps: a group is one), into their new
 // slots; a cell that finds another count than the capped fill's is reported (bad).
 __global__ void refillOverflowing(ConstStateView s, PairListView l, std::size_t cells, std::size_t groups,
-                                  bool warp, std::uint32_t nx, ExactSearchSpec spec, const SearchEntry* entries, const std::uint32_t* binStart,
-                                  SphParams p, const std::uint64_t* widths, const std::uint64_t* caps,
-                                  std::uint32_t* slots, BadFlags* bad) {
+                                  bool warp, std::uint32_t nx, ExactSearchSpec spec, const SearchEntry* entries,
+                                  const std::uint32_t* binStart, SphParams p, const std::uint64_t* widths,
+                                  const std::uint64_t* caps, std::uint32_t* slots, BadFlags* bad) {
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   const std::size_t g = i / kListGroup;
   if (g >= groups || widths[g] <= caps[g]) return;  // the whole warp (a group is one)
-  const bool valid = i < cells;
-  const std::size_t c = l.first + i;
-  std::uint64_t slot = valid ? listSlot(l, c, 0) : 0;
-  const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p, [&](std::uint32_t e) {
-    slots[slot] = e;
-    slot += kListGroup;
-  });
-  if (valid && n != l.count[i]) markBad(bad, 2, (long long)c);
+  fillCounted(s, l, i, i < cells, warp, nx, spec, entries, binStart, p, slots, bad, 2);
 }
 
 // gpu.list_walk = "plain": the shared cell update over the list (two loops, fluid and boundary, an id
@@ -230,6 +232,12 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
   widthsFirst_ = first_;
 }
 
+void PairListGpu::requireFilledAsCounted(cudaStream_t st) {
+  const long long wrong = readBadCell(bad_.get(), st);
+  if (wrong >= 0)
+    throw std::logic_error("CUDA pair list: cell " + std::to_string(wrong) + " found other candidates than it counted");
+}
+
 void PairListGpu::buildCounted(ConstStateView s, std::size_t groups, const SearchEntry* entries,
                                const std::uint32_t* binStart, const ExactSearchSpec& listSpec, const SphParams& p,
                                cudaStream_t st) {
@@ -237,8 +245,8 @@ void PairListGpu::buildCounted(ConstStateView s, std::size_t groups, const Searc
   NGRID_CUDA_CHECK(cudaMemsetAsync(widths_.get(), 0, (groups + 1) * sizeof(std::uint64_t), st));
   const unsigned blocks = blocksFor(groups * kListGroup, kThreads);
   if (groups) {
-    countCandidates<<<blocks, kThreads, 0, st>>>(s, first_, cells_, groups, !threadBuild_, nx_, listSpec, entries, binStart, p, count_.get(),
-                                                 widths_.get(), total_.get());
+    countCandidates<<<blocks, kThreads, 0, st>>>(s, first_, cells_, groups, !threadBuild_, nx_, listSpec, entries,
+                                                 binStart, p, count_.get(), widths_.get(), total_.get());
     NGRID_CUDA_CHECK_LAUNCH("countCandidates (pair list)");
   }
   unsigned long long total = 0;  // read back by the scan's synchronisation
@@ -254,9 +262,7 @@ void PairListGpu::buildCounted(ConstStateView s, std::size_t groups, const Searc
                                                                      bad_.get());
     NGRID_CUDA_CHECK_LAUNCH("fillCandidates (pair list)");
   }
-  const long long wrong = readBadCell(bad_.get(), st);
-  if (wrong >= 0)
-    throw std::logic_error("CUDA pair list: cell " + std::to_string(wrong) + " found other candidates than it counted");
+  requireFilledAsCounted(st);
 }
 
 void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries,
@@ -272,8 +278,7 @@ void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
   if (slots_.size() < slots + slots / 32) slots_.allocate(slots + slots / 8 + 1024, "pair list: candidates");
   fillCandidatesCapped<<<blocksFor(groups * kListGroup, kThreads), kThreads, 0, st>>>(
       s, view(), cells_, groups, !threadBuild_, nx_, listSpec, entries, binStart, p, count_.get(), slots_.get(),
-      ref_.get(), widths_.get(),
-      total_.get(), overflow_.get());
+      ref_.get(), widths_.get(), total_.get(), overflow_.get());
   NGRID_CUDA_CHECK_LAUNCH("fillCandidatesCapped (pair list)");
   unsigned over = 0;
   unsigned long long total = 0;
@@ -307,9 +312,7 @@ void PairListGpu::buildOnePass(ConstStateView s, std::size_t groups, const Searc
       s, view(), cells_, groups, !threadBuild_, nx_, listSpec, entries, binStart, p, widths_.get(), caps_.get(),
       slots_.get(), bad_.get());
   NGRID_CUDA_CHECK_LAUNCH("refillOverflowing (pair list)");
-  const long long wrong = readBadCell(bad_.get(), st);
-  if (wrong >= 0)
-    throw std::logic_error("CUDA pair list: cell " + std::to_string(wrong) + " found other candidates than it counted");
+  requireFilledAsCounted(st);
   ++relocations_;
 }
 
@@ -366,8 +369,9 @@ std::vector<Vec4> PairListGpu::reference(cudaStream_t st) const {
 }
 
 std::size_t PairListGpu::deviceBytes() const {
-  return start_.bytes() + widths_.bytes() + caps_.bytes() + need_.bytes() + at_.bytes() + count_.bytes() + slots_.bytes() + ref_.bytes() +
-         total_.bytes() + worst_.bytes() + bad_.bytes() + overflow_.bytes() + scanTemp_.bytes();
+  return start_.bytes() + widths_.bytes() + caps_.bytes() + need_.bytes() + at_.bytes() + count_.bytes() +
+         slots_.bytes() + ref_.bytes() + total_.bytes() + worst_.bytes() + bad_.bytes() + overflow_.bytes() +
+         scanTemp_.bytes();
 }
 
 }  // namespace ngrid::cuda

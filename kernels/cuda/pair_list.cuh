@@ -43,6 +43,8 @@ class PairListGpu {
   // The first build (and one after the groups changed): a count, the groups' starts, a fill.
   void buildCounted(ConstStateView s, std::size_t groups, const SearchEntry* entries, const std::uint32_t* binStart,
                     const ExactSearchSpec& listSpec, const SphParams& p, cudaStream_t st);
+  // Throws where a fill found another number of candidates than the list holds for a cell (syncs).
+  void requireFilledAsCounted(cudaStream_t st);
   // The fill alone into each group's last width and some room (the search once instead of twice);
   // groups where a cell found more candidates than its room move past the others and fill again.
   void buildOnePass(ConstStateView s, std::size_t groups, const SearchEntry* entries, const std::uint32_t* binStart,
