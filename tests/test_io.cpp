@@ -1069,11 +1069,7 @@ TEST(Checkpoint, ARestartedRunEqualsTheUninterruptedOneBitForBit) {
   io::CheckpointData d;
   d.state = a.fetchWithList();  // the exact grid's pair list travels as its reference positions
   EXPECT_EQ(d.state.listRef.size(), d.state.size());
-  d.step = a.step();
-  d.time = a.time();
-  d.verletStep = a.point().verletStep;
-  d.nextRelayoutTry = a.point().nextRelayoutTry;
-  d.relayoutBackoff = a.point().relayoutBackoff;
+  static_cast<RunPoint&>(d) = a.point();  // where the run stands, as src/run_checkpoints.cpp writes it
   d.scene = scene.sourceText;
   io::writeCheckpoint(path, Comm::self(), d);
   for (int i = 0; i < 35; ++i) a.advance();  // through an Euler step (every 40th)
@@ -1083,15 +1079,9 @@ TEST(Checkpoint, ARestartedRunEqualsTheUninterruptedOneBitForBit) {
   expect.particles = b.particles();
   const io::CheckpointData r = io::readCheckpoint(path, Comm::self(), 0, io::kRestOfGrid, expect);
   EXPECT_EQ(r.scene, scene.sourceText);
-  RunPoint at;
-  at.step = r.step;
-  at.time = r.time;
-  at.verletStep = r.verletStep;
-  at.nextRelayoutTry = r.nextRelayoutTry;
-  at.relayoutBackoff = r.relayoutBackoff;
   EXPECT_TRUE(r.state.withPrev);
   EXPECT_EQ(r.state.nBound, d.state.nBound);
-  b.restore(at, r.state);
+  b.restore(r, r.state);  // r is where the run stood (a RunPoint) and its state
   EXPECT_EQ(b.time(), r.time);
   while (b.step() < a.step()) b.advance();
   EXPECT_EQ(b.step(), 60);
@@ -1111,19 +1101,15 @@ TEST(Checkpoint, TheParticleKindSurvivesARestartAndFormat5IsRefused) {
   const std::uint32_t nFluid = a.params().nFluid, nBound = a.particles() - nFluid;
   io::CheckpointData d;
   d.state = a.fetch();
-  d.step = a.step();
-  d.time = a.time();
+  static_cast<RunPoint&>(d) = a.point();
   d.scene = scene.sourceText;
   io::writeCheckpoint(path, Comm::self(), d);
   const io::CheckpointData r = io::readCheckpoint(path, Comm::self());
   const test::KindCensus read = test::kindCensus(r.state, nFluid);
   EXPECT_EQ(read.wrong, 0);
   EXPECT_EQ(read.boundary, nBound);
-  RunPoint at;
-  at.step = r.step;
-  at.time = r.time;
   Simulation b(scene, opt);
-  b.restore(at, r.state);
+  b.restore(r, r.state);
   const test::KindCensus restarted = test::kindCensus(b.fetch(), nFluid);
   EXPECT_EQ(restarted.wrong, 0);
   EXPECT_EQ(restarted.boundary, nBound);
