@@ -12,9 +12,11 @@
 #   ncusrc  Nsight Compute's source counters (instructions and stalls per line) of the interaction
 #           of each of NCU_SEARCHES (default "grid uniform"; grid-X, gridk-X as in the race) at NCU_DP (default 0.00428)
 #   ncutime every kernel's duration under ncu (one metric, each launch serialised) over NCU_STEPS
-#           (default 70) steps of the default search at NCU_DP, summed by kernel (bench/race/kernel_times.py)
+#           (default 70) steps at NCU_DP of each of NCUTIME_SEARCHES (default "grid"; race codes), summed
+#           by kernel (bench/race/kernel_times.py)
 #   valid   SPHERIC 2 at each of VALID_DPS (default 0.02) with each of VALID_SEARCHES (default "grid
-#           uniform"; grid-X, gridk-X too), the whole 6 s (validation/run.sh spheric2; probes, summary, result JSON kept)
+#           uniform"; grid-X, gridk-X too), the whole 6 s or VALID_END s, VALID_SETS added to ngrid's options
+#           (validation/run.sh spheric2; probes, summary, result JSON kept)
 # Carry .device and .peer (../shared/peer); run bench/race/stamp_commit.sh here first, so that the
 # builds record the commit. Logs go under $OUT, the table last.
 set -u
@@ -96,11 +98,16 @@ for ph in $phases; do
       ;;
     ncutime)
       dp=${NCU_DP:-0.00428}
-      timeout $(( $(left) - 10 )) ncu --metrics gpu__time_duration.sum --csv --launch-count 4000 \
-        $fast/ngrid run "$root/scenes/dsph_dambreak.toml" --set physics.spacing=$dp --steps ${NCU_STEPS:-70} \
-        --backend cuda --quiet --out /tmp/ncutime_run >$O/ncutime.csv 2>$O/ncutime.log
-      note "ncu kernel times: rc=$?"
-      python3 "$root/bench/race/kernel_times.py" $O/ncutime.csv ${NCU_STEPS:-70} | tee $O/ncutime_table.md
+      for search in ${NCUTIME_SEARCHES:-grid}; do
+        (( $(left) > 40 )) || break
+        searchArgs $search
+        sfx=$([[ $search == grid ]] || echo "_$search")
+        timeout $(( $(left) - 10 )) ncu --metrics gpu__time_duration.sum --csv --launch-count 4000 \
+          $fast/ngrid run "$root/scenes/dsph_dambreak.toml" --set physics.spacing=$dp --steps ${NCU_STEPS:-70} \
+          --backend cuda --quiet "${SEARCH_ARGS[@]}" --out /tmp/ncutime_run$sfx >$O/ncutime$sfx.csv 2>$O/ncutime$sfx.log
+        note "ncu kernel times $search: rc=$?"
+        python3 "$root/bench/race/kernel_times.py" $O/ncutime$sfx.csv ${NCU_STEPS:-70} | tee $O/ncutime_table$sfx.md
+      done
       ;;
     valid)
       # ngrid itself here; the comparison with the experiment runs where numpy and matplotlib are
@@ -111,7 +118,7 @@ for ph in $phases; do
           d=$O/spheric2_dp${dp}_$search
           mkdir -p $d
           searchArgs $search
-          python3 "$root/validation/spheric2/make_scene.py" --dp $dp >$d/scene.toml &&
+          python3 "$root/validation/spheric2/make_scene.py" --dp $dp ${VALID_END:+--end-time $VALID_END} >$d/scene.toml &&
             timeout $(( $(left) - 10 )) $fast/ngrid run $d/scene.toml --backend cuda --out $d/run "${SEARCH_ARGS[@]}" \
               --progress 30 ${VALID_SETS:-} >$d/ngrid.log 2>&1
           note "spheric2 dp $dp $search: rc=$? $(tail -1 $d/ngrid.log)"
