@@ -20,6 +20,7 @@
 #include "kernels/stencil.hpp"
 #include "kernels/uniform_gather.hpp"
 #include "kernels/probe_math.hpp"
+#include "kernels/state_sums.hpp"
 #include "kernels/symplectic_math.hpp"
 #include "kernels/wcsph_math.hpp"
 
@@ -127,6 +128,8 @@ class NgridBackend {
   virtual void setMdbcCorrection(bool) {}
   // The sums of every probe (two each, kernels/probe_math.hpp) over the particles of layers [k0, k1).
   virtual std::vector<double> probeSums(const std::vector<ProbePoint>&, int, int) { unsupported("probes"); }
+  // An output's diagnostic sums (kernels/state_sums.hpp) over the particles of layers [k0, k1) of A.
+  virtual StateSums stateSums(const WallPlanes& walls, int k0, int k1) = 0;
   virtual long long firstBadCell() = 0;        // since load; -1 if the state stayed finite
   // Copies layers [k0, k0 + nk) of a buffer to or from host arrays of nk * nx * ny entries; for A,
   // the Verlet memory too when out.withPrev / in.withPrev.
@@ -176,6 +179,7 @@ class UniformBackend {
   virtual void setBoundaryGhosts(const std::vector<Vec4>&) { unsupported("mDBC walls (boundary.model = \"mdbc\")"); }
   virtual void setMdbcCorrection(bool) {}
   virtual std::vector<double> probeSums(const std::vector<ProbePoint>&) { unsupported("probes"); }
+  virtual StateSums stateSums(const WallPlanes& walls) = 0;  // as NgridBackend's, over every particle
   virtual long long firstBadCell() = 0;
   virtual void stageBegin(Stage s) = 0;
   virtual void stageEnd(Stage s) = 0;

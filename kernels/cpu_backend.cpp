@@ -24,6 +24,14 @@ void mdbcDensities(StateView s, std::size_t n, const std::vector<Vec4>& ghosts, 
   for (long long c = 0; c < (long long)n; ++c) mdbcCell(s, std::size_t(c), ghosts.data(), p, neighbours);
 }
 
+// The diagnostic sums of cells [c0, c1) of s, in cell order (one thread: a few milliseconds a
+// million cells, once an output).
+StateSums sumState(const HostState& s, std::size_t c0, std::size_t c1, const WallPlanes& walls, const SphParams& p) {
+  StateSums out;
+  for (std::size_t c = c0; c < c1; ++c) addParticle(out, s.posp[c], s.veld[c], s.id[c], p, walls);
+  return out;
+}
+
 class CpuNgrid final : public NgridBackend {
  public:
   std::string device() const override { return cpuName(); }
@@ -120,6 +128,10 @@ class CpuNgrid final : public NgridBackend {
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes, int k0, int k1) override {
     const std::size_t layer = std::size_t(a_.dims.nx) * a_.dims.ny;
     return cpu::probeSums(a_.cview(), layer * k0, layer * k1, probes, p_);
+  }
+  StateSums stateSums(const WallPlanes& walls, int k0, int k1) override {
+    const std::size_t layer = std::size_t(a_.dims.nx) * a_.dims.ny;
+    return sumState(a_, layer * std::size_t(k0), layer * std::size_t(k1), walls, p_);
   }
   long long firstBadCell() override { return bad_; }
   void getLayers(Buffer b, int k0, int nk, HostState& out) override {
@@ -272,6 +284,7 @@ class CpuUniform final : public UniformBackend {
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override {
     return cpu::probeSums(a_.cview(), 0, a_.size(), probes, p_);
   }
+  StateSums stateSums(const WallPlanes& walls) override { return sumState(a_, 0, a_.size(), walls, p_); }
   void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override { ghosts_ = ghosts; }
   void setMdbcCorrection(bool on) override { mdbcCorrection_ = on; }
   long long firstBadCell() override { return bad_; }

@@ -1,83 +1,73 @@
 #include "diagnostics.hpp"
 
-#include "kernels/excluded.hpp"
-#include "kernels/particle_fields.hpp"
-
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace ngrid {
 
-namespace {
-
-// The walls a fluid particle may not cross: the scene's boundary faces as planes and its solid
-// blocks, read once per call (not a string compare per particle and face).
-struct Walls {
-  bool lower[3] = {false, false, false}, upper[3] = {false, false, false};
-  const Scene* scene = nullptr;  // none: nothing counts as crossed (the Mueller model, no scene)
-  explicit Walls(const Scene* sc) : scene(sc && sc->model == kModelWcsph ? sc : nullptr) {
-    if (!scene) return;
-    static const char* lowerName[3] = {"x-", "y-", "z-"};
-    static const char* upperName[3] = {"x+", "y+", "z+"};
-    for (const std::string& f : scene->boundaryFaces)
-      for (int a = 0; a < 3; ++a) {
-        lower[a] = lower[a] || f == lowerName[a];
-        upper[a] = upper[a] || f == upperName[a];
-      }
+bool wallPlanesOf(const Scene* scene, WallPlanes& w) {
+  w = WallPlanes{};
+  if (!scene || scene->model != kModelWcsph) return true;
+  w.active = true;
+  static const char* lowerName[3] = {"x-", "y-", "z-"};
+  static const char* upperName[3] = {"x+", "y+", "z+"};
+  for (const std::string& f : scene->boundaryFaces)
+    for (int a = 0; a < 3; ++a) {
+      w.lower[a] = w.lower[a] || f == lowerName[a];
+      w.upper[a] = w.upper[a] || f == upperName[a];
+    }
+  for (int a = 0; a < 3; ++a) {
+    w.lo[a] = scene->boxMin[a];
+    w.hi[a] = scene->boxMax[a];
   }
-  // Whether a fluid particle at x has crossed one of them.
-  bool crossed(const Vec4& x) const {
-    if (!scene) return false;
-    const double v[3] = {x.x, x.y, x.z};
-    for (int a = 0; a < 3; ++a)
-      if ((lower[a] && v[a] < scene->boxMin[a]) || (upper[a] && v[a] > scene->boxMax[a])) return true;
-    for (const SolidBlock& b : scene->solids)
-      if (v[0] > b.min[0] && v[0] < b.max[0] && v[1] > b.min[1] && v[1] < b.max[1] && v[2] > b.min[2] &&
-          v[2] < b.max[2])
-        return true;
-    return false;
-  }
-};
+  w.solids = int(std::min(scene->solids.size(), std::size_t(kMaxWallSolids)));
+  for (int b = 0; b < w.solids; ++b)
+    for (int a = 0; a < 3; ++a) {
+      w.solidMin[b][a] = scene->solids[std::size_t(b)].min[a];
+      w.solidMax[b][a] = scene->solids[std::size_t(b)].max[a];
+    }
+  return scene->solids.size() <= std::size_t(kMaxWallSolids);
+}
 
-}  // namespace
-
-Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Scene* scene) {
+Diagnostics diagnosticsFromSums(const StateSums& s, const SphParams& p) {
   Diagnostics d;
-  d.densityMin = std::numeric_limits<double>::infinity();
-  d.densityMax = -d.densityMin;
-  d.maxPosition = {-d.densityMin, -d.densityMin, -d.densityMin};
-  double sum = 0, sum2 = 0;
-  long long n = 0;
-  const double m = p.mass;
-  const Walls walls(scene);
-  for (std::size_t c = 0; c < s.size(); ++c) {
-    if (isExcluded(s.id[c])) ++d.excluded;  // out of the sums: DualSPHysics leaves its excluded particles out too
-    if (!isFluid(s.id[c], p)) continue;  // boundary particles, fillers and excluded particles
-    const Vec4& x = s.posp[c];
-    const Vec4& v = s.veld[c];
-    d.mass += m;
-    d.momentum[0] += m * v.x;
-    d.momentum[1] += m * v.y;
-    d.momentum[2] += m * v.z;
-    d.kinetic += 0.5 * m * (double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
-    d.potential -= m * (double(p.gravity[0]) * (x.x - p.lo[0]) + double(p.gravity[1]) * (x.y - p.lo[1]) +
-                        double(p.gravity[2]) * (x.z - p.lo[2]));
-    const float rho = stateDensity(v);
-    d.densityMin = std::min(d.densityMin, double(rho));
-    d.densityMax = std::max(d.densityMax, double(rho));
-    d.maxPosition = {std::max(d.maxPosition[0], double(x.x)), std::max(d.maxPosition[1], double(x.y)),
-                     std::max(d.maxPosition[2], double(x.z))};
-    if (walls.crossed(x)) ++d.escaped;
-    sum += rho;
-    sum2 += double(rho) * rho;
-    ++n;
-  }
+  const double m = p.mass, n = s.sum[kSumFluid];
+  d.mass = m * n;
+  d.momentum = {m * s.sum[kSumMomentumX], m * s.sum[kSumMomentumY], m * s.sum[kSumMomentumZ]};
+  d.kinetic = 0.5 * m * s.sum[kSumSpeed2];
+  d.potential = m * s.sum[kSumHeight];
+  d.densityMin = -s.top[kTopNegDensity];  // +inf without fluid, as the maxima are -inf
+  d.densityMax = s.top[kTopDensity];
+  d.maxPosition = {s.top[kTopX], s.top[kTopY], s.top[kTopZ]};
+  d.escaped = (long long)s.sum[kSumEscaped];
+  d.excluded = (long long)s.sum[kSumExcluded];
   if (n > 0) {
-    d.densityMean = sum / double(n);
-    d.densityStd = std::sqrt(std::max(0.0, sum2 / double(n) - d.densityMean * d.densityMean));
+    d.densityMean = s.sum[kSumDensity] / n;
+    d.densityStd = std::sqrt(std::max(0.0, s.sum[kSumDensity2] / n - d.densityMean * d.densityMean));
   }
   return d;
+}
+
+Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Scene* scene) {
+  WallPlanes walls;
+  const bool allSolids = wallPlanesOf(scene, walls);
+  StateSums sums;
+  for (std::size_t c = 0; c < s.size(); ++c) {
+    addParticle(sums, s.posp[c], s.veld[c], s.id[c], p, walls);
+    // Past kMaxWallSolids solids the planes hold the first ones: the others are tested here.
+    if (allSolids || !isFluid(s.id[c], p) || walls.crossed(s.posp[c])) continue;
+    const Vec4& x = s.posp[c];
+    for (std::size_t b = std::size_t(kMaxWallSolids); b < scene->solids.size(); ++b) {
+      const SolidBlock& k = scene->solids[b];
+      if (x.x > k.min[0] && x.x < k.max[0] && x.y > k.min[1] && x.y < k.max[1] && x.z > k.min[2] && x.z < k.max[2]) {
+        sums.sum[kSumEscaped] += 1.0;
+        break;
+      }
+    }
+  }
+  return diagnosticsFromSums(sums, p);
 }
 
 }  // namespace ngrid

@@ -4,6 +4,7 @@
 
 #include "kernels/host_state.hpp"
 #include "kernels/sph_params.hpp"
+#include "kernels/state_sums.hpp"
 #include "scene.hpp"
 
 namespace ngrid {
@@ -23,5 +24,13 @@ struct Diagnostics {
 // With a scene, also counts the fluid particles that crossed a boundary (beyond a face of the box
 // that has a wall, or inside a solid block).
 Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Scene* scene = nullptr);
+
+// The same from sums taken where the state lives (kernels/state_sums.hpp; Solver::stateSums), added
+// over the ranks.
+Diagnostics diagnosticsFromSums(const StateSums& sums, const SphParams& p);
+
+// The scene's walls as the sums test them (none without a scene, or for the Mueller model); false
+// where they do not fit WallPlanes (more than kMaxWallSolids solids).
+bool wallPlanesOf(const Scene* scene, WallPlanes& out);
 
 }  // namespace ngrid

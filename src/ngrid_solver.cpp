@@ -374,6 +374,10 @@ std::vector<double> NgridSolver::probeSums(const std::vector<ProbePoint>& probes
   return b_->probeSums(probes, halo_->ownBegin(), halo_->ownEnd());
 }
 
+StateSums NgridSolver::stateSums(const WallPlanes& walls) {
+  return b_->stateSums(walls, halo_->ownBegin(), halo_->ownEnd());
+}
+
 long long NgridSolver::firstBadCell() {
   const long long bad = b_->firstBadCell();
   if (bad < 0) return -1;

@@ -74,6 +74,7 @@ class NgridSolver final : public Solver {
   void integrateSymplectic(const SymplecticStage& s) override;  // of the owned layers
   void setMdbcCorrection(bool on) override { b_->setMdbcCorrection(on); }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override;  // over the owned layers
+  StateSums stateSums(const WallPlanes& walls) override;                         // over the owned layers
   void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override { b_->setBoundaryGhosts(ghosts); }
   long long firstBadCell() override;            // index into the owned layers, or -1
   StageTimes takeTimes() override;

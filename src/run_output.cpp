@@ -32,7 +32,10 @@ RunOutputs::RunOutputs(const Scene& scene, Simulation& sim, const std::string& o
 void RunOutputs::output(bool snapshot) {
   const Comm& comm = sim_.comm();
   const auto t0 = std::chrono::steady_clock::now();
-  HostState s = sim_.fetch();
+  // The state comes to the host only for a snapshot or a recall sample; otherwise the diagnostics
+  // are summed where it lives (Simulation::diagnostics: kilobytes, not the state).
+  const bool wantState = (snapshot && writer_) || sim_.searchTraits().measuresRecall;
+  HostState s = wantState ? sim_.fetch() : HostState{};
   // An exact search finds every neighbour by construction: its recall is 1, not sampled.
   double recall = sim_.searchTraits().exact ? 1.0 : -1.0;
   if (sim_.searchTraits().measuresRecall) {
@@ -46,8 +49,10 @@ void RunOutputs::output(bool snapshot) {
     ++recallCount_;
     lastRecall_ = recall;
   }
+  const Diagnostics diag = wantState ? (comm.root() ? computeDiagnostics(s, sim_.params(), &scene_) : Diagnostics{})
+                                     : sim_.diagnostics();
   if (comm.root()) {
-    series_.push_back({sim_.step(), sim_.time(), computeDiagnostics(s, sim_.params(), &scene_), recall});
+    series_.push_back({sim_.step(), sim_.time(), diag, recall});
     const long long excluded = series_.back().diag.excluded;
     if (excluded > excluded_) {
       const SphParams& p = sim_.params();

@@ -1,5 +1,6 @@
 #include "simulation.hpp"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <sstream>
@@ -400,6 +401,26 @@ HostState Simulation::fetchLocal() {
   HostState s;
   solver_->fetch(s);
   return s;
+}
+
+Diagnostics Simulation::diagnostics() {
+  WallPlanes walls;
+  if (!wallPlanesOf(&scene_, walls)) {  // more solids than the sums test: from the fetched state
+    const HostState s = fetch();
+    return comm_.root() ? computeDiagnostics(s, params_, &scene_) : Diagnostics{};
+  }
+  const StateSums mine = solver_->stateSums(walls);
+  std::vector<double> v(mine.sum, mine.sum + kStateSums);
+  v.insert(v.end(), mine.top, mine.top + kStateTops);
+  const std::vector<double> all = gatherOnRoot(comm_, v);
+  StateSums total;
+  for (std::size_t r = 0; r + v.size() <= all.size(); r += v.size()) {
+    StateSums one;
+    std::copy_n(all.begin() + long(r), kStateSums, one.sum);
+    std::copy_n(all.begin() + long(r) + kStateSums, kStateTops, one.top);
+    total.add(one);
+  }
+  return diagnosticsFromSums(total, params_);
 }
 
 HostState Simulation::fetch() {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "diagnostics.hpp"
 #include "grid_layout.hpp"
 #include "io/run_point.hpp"
 #include "mpi/collective.hpp"
@@ -84,6 +85,10 @@ class Simulation {
   // restore() or a re-cut of the result builds the same list again.
   HostState fetchWithList();
   HostState fetchLocal();      // this rank's owned layers (dims NX x NY x owned); one rank: the state
+  // The global state's diagnostics (src/diagnostics.hpp) summed where each rank's state lives
+  // (Solver::stateSums) and added on rank 0 in rank order; valid on rank 0 only. Moves a few
+  // kilobytes, not the state: an output that writes no snapshot takes it instead of fetch().
+  Diagnostics diagnostics();
   RecallStats recall();        // sampled recall of the current grid (1 for the comparator), on every rank
   // Recall of a state fetched with fetch(): measured on rank 0, the result on every rank.
   RecallStats recallOf(const HostState& fetched);

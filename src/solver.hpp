@@ -30,6 +30,8 @@ class Solver {
   virtual void setMdbcCorrection(bool on) = 0;
   // This rank's sums of every probe (two each, kernels/probe_math.hpp) over its particles.
   virtual std::vector<double> probeSums(const std::vector<ProbePoint>& probes) = 0;
+  // This rank's diagnostic sums (kernels/state_sums.hpp) over its particles, where they live.
+  virtual StateSums stateSums(const WallPlanes& walls) = 0;
   // mDBC walls: each boundary particle's ghost node offset, by id - nFluid (src/boundary_ghosts.hpp).
   virtual void setBoundaryGhosts(const std::vector<Vec4>& ghosts) = 0;
   virtual long long firstBadCell() = 0;       // cell of the fetched state, or -1

@@ -49,6 +49,7 @@ class UniformSolver final : public Solver {
   }
   void setMdbcCorrection(bool on) override { b_->setMdbcCorrection(on); }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override { return b_->probeSums(probes); }
+  StateSums stateSums(const WallPlanes& walls) override { return b_->stateSums(walls); }
   void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override { b_->setBoundaryGhosts(ghosts); }
   long long firstBadCell() override { return b_->firstBadCell(); }
   StageTimes takeTimes() override {

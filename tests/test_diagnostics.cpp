@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include "kernels/particle_code.hpp"
+#include <sstream>
+
 #include "src/diagnostics.hpp"
+#include "src/simulation.hpp"
 #include "src/scene.hpp"
 
 using namespace ngrid;
@@ -67,4 +70,53 @@ TEST(Diagnostics, AFluidParticlePastAWallFaceOrInsideASolidIsCountedOthersAreNot
   mueller.model = kModelMueller;
   EXPECT_EQ(computeDiagnostics(s, p, &mueller).escaped, 0) << "the Mueller model has no walls to cross";
   EXPECT_DOUBLE_EQ(computeDiagnostics(s, p, &sc).mass, 6.0) << "six fluid particles of unit mass";
+}
+
+TEST(Diagnostics, SolidsBeyondThoseThePlanesHoldAreStillCounted) {
+  SphParams p;
+  const HostState s = stateOf({{{0.5f, 0.5f, 0.25f, 0}, ParticleKind::Fluid},   // in the last solid: yes
+                               {{0.2f, 0.2f, 0.2f, 0}, ParticleKind::Fluid}},   // in none: no
+                              p);
+  Scene sc = boxWithSolid();
+  const SolidBlock target = sc.solids[0];
+  sc.solids.assign(std::size_t(kMaxWallSolids) + 3, SolidBlock{{0.9, 0.9, 0.9}, {0.95, 0.95, 0.95}});
+  sc.solids.back() = target;
+  WallPlanes w;
+  EXPECT_FALSE(wallPlanesOf(&sc, w)) << "more solids than the planes hold";
+  EXPECT_EQ(w.solids, kMaxWallSolids);
+  EXPECT_EQ(computeDiagnostics(s, p, &sc).escaped, 1);
+}
+
+// An output's diagnostics summed where the state lives (Simulation::diagnostics, each backend's
+// stateSums) against those of the fetched state: on one rank the same particles in the same order,
+// so the same bits; a dam break with a solid, after fluid has moved, with both searches.
+TEST(Diagnostics, SummedWhereTheStateLivesEqualsTheFetchedStates) {
+  for (const char* neighbors : {"grid", "uniform"}) {
+    std::ostringstream t;
+    t << "name = \"sums\"\n[box]\nmin = [0.0, 0.0, 0.0]\nmax = [0.4, 0.1, 0.3]\n"
+      << "[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.15, 0.1, 0.2]\n"
+      << "[[solid]]\nmin = [0.28, 0.0, 0.0]\nmax = [0.32, 0.1, 0.06]\n"
+      << "[physics]\nspacing = 0.02\n[output]\nformat = \"none\"\n[run]\nneighbors = \"" << neighbors << "\"\n";
+    const Scene sc = parseScene(t.str(), "<sums>", {});
+    SimulationOptions o;
+    o.backend = "cpu";
+    Simulation sim(sc, o);
+    for (int i = 0; i < 40; ++i) sim.advance();
+    const Diagnostics a = sim.diagnostics(), b = computeDiagnostics(sim.fetch(), sim.params(), &sc);
+    EXPECT_GT(a.kinetic, 0.0) << neighbors << ": the fluid moves";
+    EXPECT_GT(a.mass, 0.0);
+    EXPECT_EQ(a.mass, b.mass) << neighbors;
+    EXPECT_EQ(a.kinetic, b.kinetic) << neighbors;
+    EXPECT_EQ(a.potential, b.potential) << neighbors;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(a.momentum[k], b.momentum[k]) << neighbors;
+      EXPECT_EQ(a.maxPosition[k], b.maxPosition[k]) << neighbors;
+    }
+    EXPECT_EQ(a.densityMin, b.densityMin) << neighbors;
+    EXPECT_EQ(a.densityMax, b.densityMax) << neighbors;
+    EXPECT_EQ(a.densityMean, b.densityMean) << neighbors;
+    EXPECT_EQ(a.densityStd, b.densityStd) << neighbors;
+    EXPECT_EQ(a.escaped, b.escaped) << neighbors;
+    EXPECT_LT(a.densityMin, a.densityMax) << neighbors;
+  }
 }

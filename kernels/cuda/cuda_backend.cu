@@ -12,6 +12,7 @@
 #include "gather.cuh"
 #include "kernels/sort_keys.hpp"
 #include "sort_lines.cuh"
+#include "state_sums.cuh"
 #include "uniform_search.cuh"
 #include "wcsph_steps.cuh"
 
@@ -224,7 +225,9 @@ class OnDevice : public Interface {
   }
 
   // The bytes of what this base holds beyond the two buffers.
-  std::size_t baseBytes() const { return bad_.bytes() + maxima_.bytes() + probes_.deviceBytes(); }
+  std::size_t baseBytes() const {
+    return bad_.bytes() + maxima_.bytes() + probes_.deviceBytes() + sums_.deviceBytes();
+  }
 
   DeviceInfo dev_;
   Stream stream_;
@@ -236,6 +239,7 @@ class OnDevice : public Interface {
   DeviceArray<BadFlags> bad_;
   DeviceMaxima maxima_;
   ProbeSums probes_;
+  StateSumsGpu sums_;  // an output's diagnostics
   int call_ = 0;
 };
 
@@ -358,6 +362,12 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     checkLayers("probeSums", k0, k1);
     const std::size_t layer = layerCells(dims_);
     return probes_.run(a_.cview(), layer * std::size_t(k0), layer * std::size_t(k1), probes, p_, stream_.get());
+  }
+  StateSums stateSums(const WallPlanes& walls, int k0, int k1) override {
+    DeviceScope on(dev_.index);
+    checkLayers("stateSums", k0, k1);
+    const std::size_t layer = layerCells(dims_);
+    return sums_.run(a_.cview(), layer * std::size_t(k0), layer * std::size_t(k1), walls, p_, stream_.get());
   }
 
   // Buffer A with the Verlet memory when out.withPrev (and the state keeps one), as on the CPU. For
@@ -535,6 +545,10 @@ class CudaUniform final : public OnDevice<UniformBackend> {
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override {
     DeviceScope on(dev_.index);
     return probes_.run(a_.cview(), 0, n_, probes, p_, stream_.get());
+  }
+  StateSums stateSums(const WallPlanes& walls) override {
+    DeviceScope on(dev_.index);
+    return sums_.run(a_.cview(), 0, n_, walls, p_, stream_.get());
   }
 
   std::size_t deviceBytes() const override {

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <map>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -490,6 +491,47 @@ TEST_F(GpuTest, WcsphDeviceMemoryIsAccountedFor) {
   EXPECT_GE(perCell, 72.0);
   EXPECT_LT(perCell, 80.0);
   EXPECT_GE(perReal, 72.0 + 16.0 + 48.0);
+}
+
+
+// An output's diagnostics summed on the card (Simulation::diagnostics, kernels/cuda/state_sums.cu)
+// against those of the state fetched to the host, with both searches, after the fluid has moved: the
+// counts, least and largest values equal, the sums equal to round-off (the card adds in blocks, the
+// host in cell order); and the card's sums of the same state at a second call the same bits.
+TEST_F(GpuTest, DiagnosticsSummedOnTheCardEqualTheFetchedStates) {
+  for (const char* neighbors : {"grid", "uniform"}) {
+    std::ostringstream t;
+    t << "name = \"sums\"\n[box]\nmin = [0.0, 0.0, 0.0]\nmax = [0.4, 0.1, 0.3]\n"
+      << "[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.15, 0.1, 0.2]\n"
+      << "[[solid]]\nmin = [0.28, 0.0, 0.0]\nmax = [0.32, 0.1, 0.06]\n"
+      << "[physics]\nspacing = 0.01\n[output]\nformat = \"none\"\n[run]\nneighbors = \"" << neighbors << "\"\n";
+    const Scene sc = parseScene(t.str(), "<sums>", {});
+    SimulationOptions o;
+    o.backend = "cuda";
+    Simulation sim(sc, o);
+    for (int i = 0; i < 60; ++i) sim.advance();
+    const Diagnostics a = sim.diagnostics(), again = sim.diagnostics();
+    const Diagnostics b = computeDiagnostics(sim.fetch(), sim.params(), &sc);
+    ASSERT_GT(b.kinetic, 0.0) << neighbors << ": the fluid moves";
+    auto near = [&](double x, double y, const char* what) {
+      EXPECT_NEAR(x, y, 1e-12 * std::max(1.0, std::fabs(y))) << neighbors << ": " << what;
+    };
+    near(a.mass, b.mass, "mass");
+    near(a.kinetic, b.kinetic, "kinetic energy");
+    near(a.potential, b.potential, "potential energy");
+    near(a.densityMean, b.densityMean, "mean density");
+    near(a.densityStd, b.densityStd, "density spread");
+    for (int k = 0; k < 3; ++k) {
+      near(a.momentum[k], b.momentum[k], "momentum");
+      EXPECT_EQ(a.maxPosition[k], b.maxPosition[k]) << neighbors;
+    }
+    EXPECT_EQ(a.densityMin, b.densityMin) << neighbors;
+    EXPECT_EQ(a.densityMax, b.densityMax) << neighbors;
+    EXPECT_EQ(a.escaped, b.escaped) << neighbors;
+    EXPECT_EQ(a.excluded, b.excluded) << neighbors;
+    EXPECT_EQ(again.kinetic, a.kinetic) << neighbors << ": the card's sums are the same at every call";
+    EXPECT_EQ(again.potential, a.potential) << neighbors;
+  }
 }
 
 }  // namespace

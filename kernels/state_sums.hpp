@@ -1,0 +1,100 @@
+// The sums behind an output's diagnostics (src/diagnostics.hpp: mass, momentum, energy, density
+// spread, extent, particles past a wall), taken where the state lives: the CPU backend over its host
+// arrays, the CUDA backend on the card (kernels/cuda/state_sums.cu), so that an output that writes
+// no snapshot moves a few hundred bytes instead of the whole state. Both add each particle's terms
+// with addParticle below; the sums differ between backends (and rank counts) only in the order they
+// are added in, a round-off.
+#pragma once
+#include <cstdint>
+
+#include "hd.hpp"
+#include "particle_code.hpp"
+#include "particle_fields.hpp"
+#include "particle_state.hpp"
+#include "sph_params.hpp"
+
+namespace ngrid {
+
+// The walls a fluid particle may not cross: the box faces that carry a wall, as planes, and the
+// solid blocks (at most kMaxWallSolids; a scene with more takes its diagnostics from the fetched
+// state, src/run_output.cpp). `active` false: nothing counts as crossed (the Mueller model, no scene).
+constexpr int kMaxWallSolids = 32;
+struct WallPlanes {
+  bool active = false;
+  bool lower[3] = {false, false, false}, upper[3] = {false, false, false};
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  int solids = 0;
+  double solidMin[kMaxWallSolids][3] = {}, solidMax[kMaxWallSolids][3] = {};
+
+  // Whether a fluid particle at x has crossed one of them.
+  NGRID_HD bool crossed(const Vec4& x) const {
+    if (!active) return false;
+    const double v[3] = {x.x, x.y, x.z};
+    for (int a = 0; a < 3; ++a)
+      if ((lower[a] && v[a] < lo[a]) || (upper[a] && v[a] > hi[a])) return true;
+    for (int b = 0; b < solids; ++b)
+      if (v[0] > solidMin[b][0] && v[0] < solidMax[b][0] && v[1] > solidMin[b][1] && v[1] < solidMax[b][1] &&
+          v[2] > solidMin[b][2] && v[2] < solidMax[b][2])
+        return true;
+    return false;
+  }
+};
+
+// Sums (added over particles and ranks) and tops (the largest, over particles and ranks). The
+// particle mass multiplies the sums afterwards (src/diagnostics.cpp).
+enum StateSum : int {
+  kSumFluid,       // fluid particles taking part
+  kSumMomentumX,   // sum of v (x, y, z)
+  kSumMomentumY,
+  kSumMomentumZ,
+  kSumSpeed2,      // sum of |v|^2
+  kSumHeight,      // sum of -g . (x - lo)
+  kSumDensity,     // sum of rho
+  kSumDensity2,    // sum of rho^2
+  kSumEscaped,     // fluid particles past a wall (WallPlanes::crossed)
+  kSumExcluded,    // particles excluded from the run (kernels/excluded.hpp)
+  kStateSums
+};
+enum StateTop : int {
+  kTopNegDensity,  // -(the least density)
+  kTopDensity,
+  kTopX,           // the furthest fluid particle along x, y, z
+  kTopY,
+  kTopZ,
+  kStateTops
+};
+
+struct StateSums {
+  double sum[kStateSums] = {};
+  double top[kStateTops];
+  NGRID_HD StateSums() {
+    for (int i = 0; i < kStateTops; ++i) top[i] = -__builtin_huge_val();
+  }
+  NGRID_HD void add(const StateSums& o) {
+    for (int i = 0; i < kStateSums; ++i) sum[i] += o.sum[i];
+    for (int i = 0; i < kStateTops; ++i) top[i] = top[i] > o.top[i] ? top[i] : o.top[i];
+  }
+};
+
+// One cell's share: nothing for boundary particles, fillers and excluded particles (which only count
+// as excluded); a fluid particle's velocity, height, density and wall crossing.
+NGRID_HD void addParticle(StateSums& s, const Vec4& x, const Vec4& v, std::uint32_t code, const SphParams& p,
+                          const WallPlanes& w) {
+  if (isExcluded(code)) s.sum[kSumExcluded] += 1.0;  // DualSPHysics leaves its excluded particles out of its sums too
+  if (!isFluid(code, p)) return;
+  s.sum[kSumFluid] += 1.0;
+  s.sum[kSumMomentumX] += double(v.x);
+  s.sum[kSumMomentumY] += double(v.y);
+  s.sum[kSumMomentumZ] += double(v.z);
+  s.sum[kSumSpeed2] += double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z;
+  s.sum[kSumHeight] -= double(p.gravity[0]) * (double(x.x) - p.lo[0]) + double(p.gravity[1]) * (double(x.y) - p.lo[1]) +
+                       double(p.gravity[2]) * (double(x.z) - p.lo[2]);
+  const double rho = stateDensity(v);
+  s.sum[kSumDensity] += rho;
+  s.sum[kSumDensity2] += rho * rho;
+  if (w.crossed(x)) s.sum[kSumEscaped] += 1.0;
+  const double t[kStateTops] = {-rho, rho, double(x.x), double(x.y), double(x.z)};
+  for (int i = 0; i < kStateTops; ++i) s.top[i] = s.top[i] > t[i] ? s.top[i] : t[i];
+}
+
+}  // namespace ngrid
