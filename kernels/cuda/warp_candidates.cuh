@@ -1,7 +1,7 @@
 // The pair list's candidates searched a warp at a time (gpu.list_build = "warp", the default): the
 // 32 cells of a list group share one search. Their particles' bounding box queries the bins once;
-// each entry near the box is read once, its real cells' particles loaded by one lane each and
-// handed to every lane by shuffles, and each lane keeps those closer than the list's reach. The
+// each entry near the box is read once, its real cells' particles loaded by one lane each (the cells
+// of 32 / bx entries at once) and handed to every lane by shuffles, and each lane keeps those closer than the list's reach. The
 // thread-a-cell search (forEachListCandidate, kernels/pair_list.hpp) instead reads the entries and
 // particles of its window once per cell, about 360 gathers a cell at the DualSPHysics dam break.
 //
@@ -58,36 +58,11 @@ struct ListLane {
   std::uint32_t n = 0;
 };
 
-// The cells of entry em (first cell c0, real cells `real`) offered to every lane of the segment:
-// lanes 0..15 load one cell each; those near the box go round the warp in mask order.
-template <class Put>
-__device__ void offerEntryCells(ConstStateView s, const WarpBox& q, std::uint32_t c0, std::uint32_t real, bool take,
-                                const ExactSearchSpec& spec, const SphParams& p, ListLane& me, Put& put) {
-  const unsigned lane = threadIdx.x & 31u;
-  Vec4 pb{};
-  std::uint32_t idb = 0;
-  bool near = false;
-  if (lane < unsigned(kMaxBrickCells) && ((real >> lane) & 1u)) {
-    pb = s.posp[c0 + lane];
-    idb = s.id[c0 + lane];
-    near = boxDistance2(q, SearchEntry{pb, pb}) < spec.reach2;
-  }
-  for (unsigned kept = __ballot_sync(kWarpAll, near); kept; kept &= kept - 1) {
-    const int t = __ffs(int(kept)) - 1;
-    const float bx = __shfl_sync(kWarpAll, pb.x, t), by = __shfl_sync(kWarpAll, pb.y, t);
-    const float bz = __shfl_sync(kWarpAll, pb.z, t);
-    const std::uint32_t ib = __shfl_sync(kWarpAll, idb, t);
-    const std::size_t j = std::size_t(c0) + std::size_t(t);
-    if (!take || j == me.c || (me.boundary ? !isFluid(ib, p) : isFiller(ib, p))) continue;
-    const float dx = me.pa.x - bx, dy = me.pa.y - by, dz = me.pa.z - bz;
-    if (dx * dx + dy * dy + dz * dz < spec.reach2) {
-      put(listEntry(j, isBoundary(ib, p)));
-      ++me.n;
-    }
-  }
-}
-
-// The entries of the bins [x0, x1] of row (y, z) near the segment's box, each offered in order.
+// The entries of the bins [x0, x1] of row (y, z) near the segment's box, each offered in order. The
+// near entries' cells are loaded 32 / bx entries at a time (lane slot * bx + t: cell t of the slot-th
+// next near entry), so that a warp waits on one load for several entries; the cells within reach of
+// the box then go round the warp in lane order, which is the entries' order and each entry's mask
+// order, as forEachListCandidate visits them.
 template <class Put>
 __device__ void offerBinRow(ConstStateView s, const WarpBox& q, const BinWindow& w, int y, int z, bool mine,
                             const ExactSearchSpec& spec, const SearchEntry* entries, const std::uint32_t* binStart,
@@ -100,6 +75,8 @@ __device__ void offerBinRow(ConstStateView s, const WarpBox& q, const BinWindow&
     own0 = binStart[spec.binIndex(me.own.x0, y, z)];
     own1 = binStart[spec.binIndex(me.own.x1, y, z) + 1];
   }
+  const unsigned per = unsigned(spec.bx), slots = 32u / per;  // an entry's cells, entries a load
+  const unsigned slot = lane / per, t = lane % per;
   for (std::uint32_t base = e0; base < e1; base += 32) {
     const std::uint32_t e = base + lane;
     SearchEntry en{};
@@ -109,11 +86,38 @@ __device__ void offerBinRow(ConstStateView s, const WarpBox& q, const BinWindow&
       near = boxDistance2(q, en) < spec.reach2;
     }
     const std::uint32_t cell = entryCell(en), masks = entryMasks(en);
-    for (unsigned nearby = __ballot_sync(kWarpAll, near); nearby; nearby &= nearby - 1) {
-      const int m = __ffs(int(nearby)) - 1;
+    for (unsigned nearby = __ballot_sync(kWarpAll, near); nearby;) {
+      // This lane's entry: the slot-th of those left (none past the last).
+      unsigned left = nearby;
+      for (unsigned k = 0; k < slot && left; ++k) left &= left - 1;
+      const bool has = slot < slots && left != 0;
+      const int m = has ? __ffs(int(left)) - 1 : 0;
       const std::uint32_t c0 = __shfl_sync(kWarpAll, cell, m), real = __shfl_sync(kWarpAll, masks, m) & 0xffffu;
+      for (unsigned k = 0; k < slots && nearby; ++k) nearby &= nearby - 1;  // these entries are taken
+      Vec4 pb{};
+      std::uint32_t idb = 0;
+      bool close = false;
+      if (has && ((real >> t) & 1u)) {
+        pb = s.posp[c0 + t];
+        idb = s.id[c0 + t];
+        close = boxDistance2(q, SearchEntry{pb, pb}) < spec.reach2;
+      }
       const std::uint32_t em = base + std::uint32_t(m);
-      offerEntryCells(s, q, c0, real, em >= own0 && em < own1, spec, p, me, put);
+      for (unsigned kept = __ballot_sync(kWarpAll, close); kept; kept &= kept - 1) {
+        const int from = __ffs(int(kept)) - 1;
+        const float bx = __shfl_sync(kWarpAll, pb.x, from), by = __shfl_sync(kWarpAll, pb.y, from);
+        const float bz = __shfl_sync(kWarpAll, pb.z, from);
+        const std::uint32_t ib = __shfl_sync(kWarpAll, idb, from);
+        const std::uint32_t ej = __shfl_sync(kWarpAll, em, from);
+        const std::size_t j = std::size_t(__shfl_sync(kWarpAll, c0, from)) + std::size_t(from % int(per));
+        // A lane takes an entry only where its own window would have visited it.
+        if (!(ej >= own0 && ej < own1) || j == me.c || (me.boundary ? !isFluid(ib, p) : isFiller(ib, p))) continue;
+        const float dx = me.pa.x - bx, dy = me.pa.y - by, dz = me.pa.z - bz;
+        if (dx * dx + dy * dy + dz * dz < spec.reach2) {
+          put(listEntry(j, isBoundary(ib, p)));
+          ++me.n;
+        }
+      }
     }
   }
 }
