@@ -121,7 +121,14 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
 // The interaction of the particle in cell c with its listed neighbours (the walk of both backends; the
 // same pair terms in the same order as interactionCell over ListNeighbours, so the same bits): one
 // loop for fluid and boundary particles, so that a warp holding both runs it once; each neighbour's
-// kind from its entry, no id read; the next neighbour's state loaded before this one's terms.
+// kind from its entry, no id read.
+// SkipFar (the default walk): each lane first passes over its listed neighbours beyond the support
+// (the pair terms' own test, kernels/wcsph_math.hpp: they would add nothing), so that a warp's lanes
+// run the pair terms together on neighbours within it; on the card a warp otherwise runs the full
+// terms for every listed candidate any lane holds, the skin's included (about 30% at skin 0.1).
+// !SkipFar (gpu.list_walk = "prefetch", the walk before 2026-12-24's seventh session): every listed
+// neighbour through the pair terms, the next one's state loaded before this one's terms.
+template <bool SkipFar = true>
 NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairListView& l, std::size_t c,
                                     const SphParams& p, StepMaxima& m) {
   const Vec4 pa = src.posp[c], va = src.veld[c];
@@ -129,26 +136,49 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
   const bool aFluid = isFluid(id, p);
   WcsphAccumulator acc;
   const std::uint32_t n = l.count[c - l.first];
-  const std::uint32_t* slot = nullptr;
-  std::uint32_t e = 0;
-  Vec4 pb{}, vb{};
-  if (n) {
-    slot = l.cells + listSlot(l, c, 0);
-    e = *slot;
-    pb = src.posp[e & kListCell];
-    vb = src.veld[e & kListCell];
-  }
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const std::uint32_t ek = e;
-    const Vec4 pk = pb, vk = vb;
-    if (k + 1 < n) {
-      slot += kListGroup;
+  const std::uint32_t* slot = n ? l.cells + listSlot(l, c, 0) : nullptr;
+  if (SkipFar) {
+    std::uint32_t k = 0, e = 0;
+    Vec4 pb{}, vb{};
+    // The next listed neighbour within the support, its entry in e and its state in pb, vb.
+    auto next = [&]() {
+      while (k < n) {
+        e = slot[std::size_t(kListGroup) * k];
+        ++k;
+        pb = src.posp[e & kListCell];
+        const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+        const float r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 < p.h2 && !(r2 < kMinPairDistance2)) {
+          vb = src.veld[e & kListCell];
+          return true;
+        }
+      }
+      return false;
+    };
+    while (next()) {
+      if (aFluid) acc.addFluidPair(pa, va, pb, vb, (e & kListBoundary) != 0, p);
+      else acc.addBoundaryPair(pa, va, pb, vb, p);
+    }
+  } else {
+    std::uint32_t e = 0;
+    Vec4 pb{}, vb{};
+    if (n) {
       e = *slot;
       pb = src.posp[e & kListCell];
       vb = src.veld[e & kListCell];
     }
-    if (aFluid) acc.addFluidPair(pa, va, pk, vk, (ek & kListBoundary) != 0, p);
-    else acc.addBoundaryPair(pa, va, pk, vk, p);
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const std::uint32_t ek = e;
+      const Vec4 pk = pb, vk = vb;
+      if (k + 1 < n) {
+        slot += kListGroup;
+        e = *slot;
+        pb = src.posp[e & kListCell];
+        vb = src.veld[e & kListCell];
+      }
+      if (aFluid) acc.addFluidPair(pa, va, pk, vk, (ek & kListBoundary) != 0, p);
+      else acc.addBoundaryPair(pa, va, pk, vk, p);
+    }
   }
   res[c] = finishInteraction(acc, va, id, p, m);
 }

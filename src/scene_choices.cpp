@@ -65,7 +65,8 @@ constexpr Choice<ExactKernel> kExactKernels[] = {
 };
 
 constexpr Choice<ListWalk> kListWalks[] = {
-    {ListWalk::Fused, "fused", "one loop for fluid and boundary particles, the neighbour's kind from its entry, the pair terms' options compiled in"},
+    {ListWalk::Fused, "fused", "one loop for fluid and boundary particles, the neighbour's kind from its entry, the pair terms' options compiled in, neighbours beyond the support passed over before the pair terms"},
+    {ListWalk::Prefetch, "prefetch", "the fused walk with every listed neighbour through the pair terms, the next one's state loaded ahead (the default until 2026-12-24)"},
     {ListWalk::Plain, "plain", "the shared cell update over the list (an id read a neighbour)"},
 };
 

@@ -102,7 +102,8 @@ TEST(Choices, EverySceneChoiceRoundTripsThroughItsName) {
                    {{OutputFormat::Vtk, "vtk"}, {OutputFormat::Hdf5, "hdf5"}, {OutputFormat::None, "none"}});
   expectRoundTrips(Integrator::Verlet, {{Integrator::Verlet, "verlet"}, {Integrator::Symplectic, "symplectic"}});
   expectRoundTrips(ExactKernel::Queued, {{ExactKernel::Queued, "queued"}, {ExactKernel::Flat, "flat"}});
-  expectRoundTrips(ListWalk::Fused, {{ListWalk::Fused, "fused"}, {ListWalk::Plain, "plain"}});
+  expectRoundTrips(ListWalk::Fused,
+                   {{ListWalk::Fused, "fused"}, {ListWalk::Prefetch, "prefetch"}, {ListWalk::Plain, "plain"}});
   expectRoundTrips(ListBuild::Warp, {{ListBuild::Warp, "warp"}, {ListBuild::Thread, "thread"}});
   expectRoundTrips(GpuGather::Tiled, {{GpuGather::Tiled, "tiled"},
                                       {GpuGather::Tiled1, "tiled1"},
@@ -148,7 +149,7 @@ TEST(Choices, ASceneNamesTheKeyAndEveryKnownValue) {
   EXPECT_EQ(sceneError({"gpu.exact_kernel=fast"}),
             "scene <default dam break>: gpu.exact_kernel must be one of queued, flat; got \"fast\"");
   EXPECT_EQ(sceneError({"gpu.list_walk=fast"}),
-            "scene <default dam break>: gpu.list_walk must be one of fused, plain; got \"fast\"");
+            "scene <default dam break>: gpu.list_walk must be one of fused, prefetch, plain; got \"fast\"");
   EXPECT_EQ(sceneError({"gpu.list_build=block"}),
             "scene <default dam break>: gpu.list_build must be one of warp, thread; got \"block\"");
   EXPECT_NE(sceneError({"gpu.list_room=5"}).find("gpu.list_room"), std::string::npos);

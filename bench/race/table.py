@@ -32,6 +32,7 @@ NAMES = {
     "gridl-0": "ngrid, exact grid, no pair list",
     "gridw-fused": "ngrid, exact grid, pair list, fused walk",
     "gridw-plain": "ngrid, exact grid, pair list, plain walk",
+    "gridw-prefetch": "ngrid, exact grid, pair list, fused walk without the skip (every candidate through the pair terms)",
     "gridb-warp": "ngrid, exact grid, pair list built a warp at a time",
     "gridb-thread": "ngrid, exact grid, pair list built a thread a cell",
     "uniform": "ngrid, comparator (cell list)",

@@ -161,7 +161,7 @@ __global__ void interactListedPlain(ConstStateView src, Vec4* res, PairListView 
 // compile time where Kernel, Viscosity and Diffusion are not -1 (the scene's choices written into a
 // local copy of the parameters, so that the compiler drops the branches on them; the same
 // arithmetic, so the same bits).
-template <int Kernel, int Viscosity, int Diffusion>
+template <int Kernel, int Viscosity, int Diffusion, bool SkipFar>
 __global__ void __launch_bounds__(kThreads) interactListedFused(ConstStateView src, Vec4* res, PairListView l,
                                                                  std::size_t c0, std::size_t c1, SphParams p0,
                                                                  unsigned* maxima) {
@@ -172,21 +172,24 @@ __global__ void __launch_bounds__(kThreads) interactListedFused(ConstStateView s
   if (Diffusion >= 0) p.diffusionTerm = Diffusion;
   const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   StepMaxima m;
-  if (c < c1) listedInteractionCell(src, res, l, c, p, m);
+  if (c < c1) listedInteractionCell<SkipFar>(src, res, l, c, p, m);
   blockMaxima(m, scratch, maxima);
 }
 
 using ListedKernel = void (*)(ConstStateView, Vec4*, PairListView, std::size_t, std::size_t, SphParams, unsigned*);
 
 // The fused walk for the scene's pair terms: the DualSPHysics dam break's and the default's options
-// compiled in, any other combination with the options read at run time.
+// compiled in, any other combination with the options read at run time; skipFar: neighbours beyond
+// the support passed over first (gpu.list_walk = "fused"), or not ("prefetch").
+template <bool SkipFar>
 ListedKernel fusedFor(const SphParams& p) {
   if (p.viscosityModel == kViscosityArtificial && p.diffusionTerm == kDiffusionFourtakas) {
-    if (p.kernel == kKernelCubic) return interactListedFused<kKernelCubic, kViscosityArtificial, kDiffusionFourtakas>;
+    if (p.kernel == kKernelCubic)
+      return interactListedFused<kKernelCubic, kViscosityArtificial, kDiffusionFourtakas, SkipFar>;
     if (p.kernel == kKernelWendland)
-      return interactListedFused<kKernelWendland, kViscosityArtificial, kDiffusionFourtakas>;
+      return interactListedFused<kKernelWendland, kViscosityArtificial, kDiffusionFourtakas, SkipFar>;
   }
-  return interactListedFused<-1, -1, -1>;
+  return interactListedFused<-1, -1, -1, SkipFar>;
 }
 
 __global__ void maxDisplacement(ConstStateView s, std::size_t first, std::size_t cells, const Vec4* ref, SphParams p,
@@ -324,7 +327,9 @@ void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
     throw std::logic_error("CUDA pair list: layers [" + std::to_string(k0) + ", " + std::to_string(k1) +
                            ") lie outside the cells listed");
   if (c1 <= c0) return;
-  const ListedKernel walk = plainWalk_ ? interactListedPlain : fusedFor(p);
+  const ListedKernel walk = walk_ == Walk::Plain      ? interactListedPlain
+                            : walk_ == Walk::Prefetch ? fusedFor<false>(p)
+                                                      : fusedFor<true>(p);
   walk<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, view(), c0, c1, p, maxima);
   NGRID_CUDA_CHECK_LAUNCH("interactListed (pair list)");
 }
@@ -344,9 +349,9 @@ float PairListGpu::displacement2(ConstStateView s, const SphParams& p, cudaStrea
 }
 
 void PairListGpu::setWalk(const std::string& walk) {
-  if (walk != "fused" && walk != "plain")
-    throw std::invalid_argument("gpu.list_walk must be fused or plain, got \"" + walk + "\"");
-  plainWalk_ = walk == "plain";
+  if (walk != "fused" && walk != "prefetch" && walk != "plain")
+    throw std::invalid_argument("gpu.list_walk must be fused, prefetch or plain, got \"" + walk + "\"");
+  walk_ = walk == "plain" ? Walk::Plain : walk == "prefetch" ? Walk::Prefetch : Walk::Fused;
 }
 
 void PairListGpu::setBuild(const std::string& build) {

@@ -27,9 +27,10 @@ class PairListGpu {
   // The largest squared displacement of a real particle of the listed cells since the build; syncs.
   float displacement2(ConstStateView s, const SphParams& p, cudaStream_t st);
   PairListStats stats() const { return {candidates_, deviceBytes(), relocations_}; }
-  // gpu.list_walk: "fused" (listedInteractionCell, the default) or "plain" (interactionCell).
+  // gpu.list_walk: "fused" (listedInteractionCell, the default), "prefetch" (listedInteractionCell
+  // without skipping the neighbours beyond the support) or "plain" (interactionCell).
   void setWalk(const std::string& walk);
-  std::string walk() const { return plainWalk_ ? "plain" : "fused"; }
+  std::string walk() const { return walk_ == Walk::Plain ? "plain" : walk_ == Walk::Prefetch ? "prefetch" : "fused"; }
   // gpu.list_build: "warp" (kernels/cuda/warp_candidates.cuh, the default) or "thread".
   void setBuild(const std::string& build);
   std::string buildKind() const { return threadBuild_ ? "thread" : "warp"; }
@@ -54,7 +55,8 @@ class PairListGpu {
   long long candidates_ = 0;
   long long relocations_ = 0;  // one-pass builds that moved overflowing groups and filled them again
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
-  bool plainWalk_ = false;
+  enum class Walk { Fused, Prefetch, Plain };
+  Walk walk_ = Walk::Fused;
   bool threadBuild_ = false;
   std::uint32_t nx_ = 1;  // the grid's cells per row (the warp search's rows)
   float room_ = 0.125f;

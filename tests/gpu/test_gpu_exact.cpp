@@ -102,9 +102,11 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
           if (skin.empty()) ASSERT_GT(l.interactions, l.builds);
           ASSERT_GE(l.builds, skin.empty() ? 1 : 5);
         }
-        // With the list: both walks. Without: gpu.gather, and the exact grid's kernel for "tiled" (the
+        // With the list: the three walks. Without: gpu.gather, and the exact grid's kernel for "tiled" (the
         // flattened queues too).
-        std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.list_walk=plain"}};
+        std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"},
+                                                         {"gpu.gather=tiled", "gpu.list_walk=plain"},
+                                                         {"gpu.gather=tiled", "gpu.list_walk=prefetch"}};
         if (list) kernels.push_back({"gpu.gather=tiled", "gpu.list_build=thread"});
         if (!skin.empty() && list) {  // no room in the one-pass build: groups outgrow it and are moved
           kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0"});
