@@ -32,9 +32,10 @@ RunOutputs::RunOutputs(const Scene& scene, Simulation& sim, const std::string& o
 void RunOutputs::output(bool snapshot) {
   const Comm& comm = sim_.comm();
   const auto t0 = std::chrono::steady_clock::now();
-  // The state comes to the host only for a snapshot or a recall sample; otherwise the diagnostics
-  // are summed where it lives (Simulation::diagnostics: kilobytes, not the state).
-  const bool wantState = (snapshot && writer_) || sim_.searchTraits().measuresRecall;
+  // The whole state comes to rank 0 only for a recall sample or a one-rank snapshot (on several
+  // ranks each writes its own slab); otherwise the diagnostics are summed where the state lives
+  // (Simulation::diagnostics: kilobytes, not the state).
+  const bool wantState = (snapshot && writer_ && comm.size == 1) || sim_.searchTraits().measuresRecall;
   HostState s = wantState ? sim_.fetch() : HostState{};
   // An exact search finds every neighbour by construction: its recall is 1, not sampled.
   double recall = sim_.searchTraits().exact ? 1.0 : -1.0;
