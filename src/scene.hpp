@@ -106,7 +106,7 @@ struct Scene {
   GpuGather gpuGather = GpuGather::Tiled;  // tiled | tiled1 | tiled4 | direct
   ExactKernel exactKernel = ExactKernel::Queued;  // queued | flat (EXPERIMENTAL)
   ListWalk listWalk = ListWalk::Fused;            // fused | prefetch | plain
-  ListBuild listBuild = ListBuild::Warp;          // warp | thread
+  ListBuild listBuild = ListBuild::Thread;        // thread | warp
   double listRoom = 0.125;                        // the CUDA list build's room to spare (0: none)
   int gpuSortRounds = 4;
 

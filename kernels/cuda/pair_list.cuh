@@ -31,7 +31,7 @@ class PairListGpu {
   // without skipping the neighbours beyond the support) or "plain" (interactionCell).
   void setWalk(const std::string& walk);
   std::string walk() const { return walk_ == Walk::Plain ? "plain" : walk_ == Walk::Prefetch ? "prefetch" : "fused"; }
-  // gpu.list_build: "warp" (kernels/cuda/warp_candidates.cuh, the default) or "thread".
+  // gpu.list_build: "thread" (forEachListCandidate, the default) or "warp" (kernels/cuda/warp_candidates.cuh).
   void setBuild(const std::string& build);
   std::string buildKind() const { return threadBuild_ ? "thread" : "warp"; }
   // gpu.list_room: the one-pass build's room, a fraction of each group's last width (0 to 4).

@@ -1,4 +1,5 @@
-// The pair list's candidates searched a warp at a time (gpu.list_build = "warp", the default): the
+// The pair list's candidates searched a warp at a time (gpu.list_build = "warp"; the default is "thread"
+// since 2026-12-24: measured no faster, see bench/race/README.md "Latest"): the
 // 32 cells of a list group share one search. Their particles' bounding box queries the bins once;
 // each entry near the box is read once, its real cells' particles loaded by one lane each (the cells
 // of 32 / bx entries at once) and handed to every lane by shuffles, and each lane keeps those closer than the list's reach. The
