@@ -72,7 +72,7 @@ struct StateSums {
   }
   NGRID_HD void add(const StateSums& o) {
     for (int i = 0; i < kStateSums; ++i) sum[i] += o.sum[i];
-    for (int i = 0; i < kStateTops; ++i) top[i] = top[i] > o.top[i] ? top[i] : o.top[i];
+    for (int i = 0; i < kStateTops; ++i) top[i] = o.top[i] > top[i] ? o.top[i] : top[i];  // a NaN never wins
   }
 };
 
@@ -87,14 +87,15 @@ NGRID_HD void addParticle(StateSums& s, const Vec4& x, const Vec4& v, std::uint3
   s.sum[kSumMomentumY] += double(v.y);
   s.sum[kSumMomentumZ] += double(v.z);
   s.sum[kSumSpeed2] += double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z;
-  s.sum[kSumHeight] -= double(p.gravity[0]) * (double(x.x) - p.lo[0]) + double(p.gravity[1]) * (double(x.y) - p.lo[1]) +
-                       double(p.gravity[2]) * (double(x.z) - p.lo[2]);
+  s.sum[kSumHeight] -= double(p.gravity[0]) * (x.x - p.lo[0]) + double(p.gravity[1]) * (x.y - p.lo[1]) +
+                       double(p.gravity[2]) * (x.z - p.lo[2]);
   const double rho = stateDensity(v);
   s.sum[kSumDensity] += rho;
   s.sum[kSumDensity2] += rho * rho;
   if (w.crossed(x)) s.sum[kSumEscaped] += 1.0;
   const double t[kStateTops] = {-rho, rho, double(x.x), double(x.y), double(x.z)};
-  for (int i = 0; i < kStateTops; ++i) s.top[i] = s.top[i] > t[i] ? s.top[i] : t[i];
+  // A NaN (a state gone bad between the checks) never wins, as std::max ignores it.
+  for (int i = 0; i < kStateTops; ++i) s.top[i] = t[i] > s.top[i] ? t[i] : s.top[i];
 }
 
 }  // namespace ngrid

@@ -50,8 +50,8 @@ void RunOutputs::output(bool snapshot) {
     ++recallCount_;
     lastRecall_ = recall;
   }
-  const Diagnostics diag = wantState ? (comm.root() ? computeDiagnostics(s, sim_.params(), &scene_) : Diagnostics{})
-                                     : sim_.diagnostics();
+  // Summed where the state lives at every output, snapshot or not, so that a series adds in one order.
+  const Diagnostics diag = sim_.diagnostics();
   if (comm.root()) {
     series_.push_back({sim_.step(), sim_.time(), diag, recall});
     const long long excluded = series_.back().diag.excluded;

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include "kernels/particle_code.hpp"
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "src/diagnostics.hpp"
@@ -118,5 +120,27 @@ TEST(Diagnostics, SummedWhereTheStateLivesEqualsTheFetchedStates) {
     EXPECT_EQ(a.densityStd, b.densityStd) << neighbors;
     EXPECT_EQ(a.escaped, b.escaped) << neighbors;
     EXPECT_LT(a.densityMin, a.densityMax) << neighbors;
+  }
+}
+
+// A particle whose density is not a number (a state gone bad between the finiteness checks) leaves
+// the least and largest densities to the others, whatever its place, as std::min and std::max did.
+TEST(Diagnostics, ANotANumberDensityNeverBecomesTheLeastOrLargest) {
+  for (std::size_t bad = 0; bad < 4; ++bad) {
+    SphParams p;
+    HostState s = stateOf({{{0.1f, 0.1f, 0.1f, 0}, ParticleKind::Fluid},
+                           {{0.2f, 0.1f, 0.1f, 0}, ParticleKind::Fluid},
+                           {{0.3f, 0.1f, 0.1f, 0}, ParticleKind::Fluid},
+                           {{0.4f, 0.1f, 0.1f, 0}, ParticleKind::Fluid}},
+                          p);
+    const float rho[4] = {1000.0f, 990.0f, 1010.0f, 1005.0f};
+    for (std::size_t i = 0; i < 4; ++i) s.veld[i].w = rho[i];
+    s.veld[bad].w = std::nanf("");
+    float lo = 2000.0f, hi = 0.0f;
+    for (std::size_t i = 0; i < 4; ++i)
+      if (i != bad) lo = std::min(lo, rho[i]), hi = std::max(hi, rho[i]);
+    const Diagnostics d = computeDiagnostics(s, p);
+    EXPECT_EQ(d.densityMin, double(lo)) << "NaN at " << bad;
+    EXPECT_EQ(d.densityMax, double(hi)) << "NaN at " << bad;
   }
 }

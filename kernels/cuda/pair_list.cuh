@@ -57,7 +57,7 @@ class PairListGpu {
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
   enum class Walk { Fused, Prefetch, Plain };
   Walk walk_ = Walk::Fused;
-  bool threadBuild_ = false;
+  bool threadBuild_ = true;
   std::uint32_t nx_ = 1;  // the grid's cells per row (the warp search's rows)
   float room_ = 0.125f;
   DeviceArray<std::uint64_t> start_;       // per group, the total at [groups]
