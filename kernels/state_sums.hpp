@@ -17,8 +17,15 @@ namespace ngrid {
 
 // The walls a fluid particle may not cross: the box faces that carry a wall, as planes, and the
 // solid blocks (at most kMaxWallSolids; a scene with more takes its diagnostics from the fetched
-// state, src/run_output.cpp). `active` false: nothing counts as crossed (the Mueller model, no scene).
+// state, Simulation::diagnostics). `active` false: nothing counts as crossed (the Mueller model, no scene).
 constexpr int kMaxWallSolids = 32;
+
+// Whether v lies strictly inside the block [lo, hi] (a solid's particles sit on its faces).
+template <class Corner>
+NGRID_HD bool insideBlock(const double v[3], const Corner& lo, const Corner& hi) {
+  return v[0] > lo[0] && v[0] < hi[0] && v[1] > lo[1] && v[1] < hi[1] && v[2] > lo[2] && v[2] < hi[2];
+}
+
 struct WallPlanes {
   bool active = false;
   bool lower[3] = {false, false, false}, upper[3] = {false, false, false};
@@ -33,9 +40,7 @@ struct WallPlanes {
     for (int a = 0; a < 3; ++a)
       if ((lower[a] && v[a] < lo[a]) || (upper[a] && v[a] > hi[a])) return true;
     for (int b = 0; b < solids; ++b)
-      if (v[0] > solidMin[b][0] && v[0] < solidMax[b][0] && v[1] > solidMin[b][1] && v[1] < solidMax[b][1] &&
-          v[2] > solidMin[b][2] && v[2] < solidMax[b][2])
-        return true;
+      if (insideBlock(v, solidMin[b], solidMax[b])) return true;
     return false;
   }
 };

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
 namespace ngrid {
@@ -58,14 +57,12 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
     addParticle(sums, s.posp[c], s.veld[c], s.id[c], p, walls);
     // Past kMaxWallSolids solids the planes hold the first ones: the others are tested here.
     if (allSolids || !isFluid(s.id[c], p) || walls.crossed(s.posp[c])) continue;
-    const Vec4& x = s.posp[c];
-    for (std::size_t b = std::size_t(kMaxWallSolids); b < scene->solids.size(); ++b) {
-      const SolidBlock& k = scene->solids[b];
-      if (x.x > k.min[0] && x.x < k.max[0] && x.y > k.min[1] && x.y < k.max[1] && x.z > k.min[2] && x.z < k.max[2]) {
+    const double v[3] = {s.posp[c].x, s.posp[c].y, s.posp[c].z};
+    for (std::size_t b = std::size_t(kMaxWallSolids); b < scene->solids.size(); ++b)
+      if (insideBlock(v, scene->solids[b].min, scene->solids[b].max)) {
         sums.sum[kSumEscaped] += 1.0;
         break;
       }
-    }
   }
   return diagnosticsFromSums(sums, p);
 }

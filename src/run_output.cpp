@@ -33,8 +33,7 @@ void RunOutputs::output(bool snapshot) {
   const Comm& comm = sim_.comm();
   const auto t0 = std::chrono::steady_clock::now();
   // The whole state comes to rank 0 only for a recall sample or a one-rank snapshot (on several
-  // ranks each writes its own slab); otherwise the diagnostics are summed where the state lives
-  // (Simulation::diagnostics: kilobytes, not the state).
+  // ranks each writes its own slab); the diagnostics never need it (Simulation::diagnostics).
   const bool wantState = (snapshot && writer_ && comm.size == 1) || sim_.searchTraits().measuresRecall;
   HostState s = wantState ? sim_.fetch() : HostState{};
   // An exact search finds every neighbour by construction: its recall is 1, not sampled.

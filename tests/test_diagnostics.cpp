@@ -4,10 +4,10 @@
 #include "kernels/particle_code.hpp"
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "src/diagnostics.hpp"
 #include "src/simulation.hpp"
+#include "test_solid_tank.hpp"
 #include "src/scene.hpp"
 
 using namespace ngrid;
@@ -94,12 +94,7 @@ TEST(Diagnostics, SolidsBeyondThoseThePlanesHoldAreStillCounted) {
 // so the same bits; a dam break with a solid, after fluid has moved, with both searches.
 TEST(Diagnostics, SummedWhereTheStateLivesEqualsTheFetchedStates) {
   for (const char* neighbors : {"grid", "uniform"}) {
-    std::ostringstream t;
-    t << "name = \"sums\"\n[box]\nmin = [0.0, 0.0, 0.0]\nmax = [0.4, 0.1, 0.3]\n"
-      << "[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.15, 0.1, 0.2]\n"
-      << "[[solid]]\nmin = [0.28, 0.0, 0.0]\nmax = [0.32, 0.1, 0.06]\n"
-      << "[physics]\nspacing = 0.02\n[output]\nformat = \"none\"\n[run]\nneighbors = \"" << neighbors << "\"\n";
-    const Scene sc = parseScene(t.str(), "<sums>", {});
+    const Scene sc = test::solidTank(neighbors, 0.02);
     SimulationOptions o;
     o.backend = "cpu";
     Simulation sim(sc, o);

@@ -18,7 +18,6 @@
 #include <cstdio>
 #include <map>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -27,6 +26,7 @@
 #include "src/scene.hpp"
 #include "src/simulation.hpp"
 #include "src/time_step.hpp"
+#include "tests/test_solid_tank.hpp"
 
 namespace ngrid::gputest {
 namespace {
@@ -500,12 +500,7 @@ TEST_F(GpuTest, WcsphDeviceMemoryIsAccountedFor) {
 // host in cell order); and the card's sums of the same state at a second call the same bits.
 TEST_F(GpuTest, DiagnosticsSummedOnTheCardEqualTheFetchedStates) {
   for (const char* neighbors : {"grid", "uniform"}) {
-    std::ostringstream t;
-    t << "name = \"sums\"\n[box]\nmin = [0.0, 0.0, 0.0]\nmax = [0.4, 0.1, 0.3]\n"
-      << "[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.15, 0.1, 0.2]\n"
-      << "[[solid]]\nmin = [0.28, 0.0, 0.0]\nmax = [0.32, 0.1, 0.06]\n"
-      << "[physics]\nspacing = 0.01\n[output]\nformat = \"none\"\n[run]\nneighbors = \"" << neighbors << "\"\n";
-    const Scene sc = parseScene(t.str(), "<sums>", {});
+    const Scene sc = test::solidTank(neighbors, 0.01);
     SimulationOptions o;
     o.backend = "cuda";
     Simulation sim(sc, o);
