@@ -213,9 +213,10 @@ struct GpuTuning {
   // The exact grid's interaction for gather "tiled": "queued" (warp queues, a round opens one entry a
   // lane) or "flat" (EXPERIMENTAL: a round tests one candidate cell a lane; exact, measured slower).
   std::string exactKernel = "queued";
-  // The pair list's walk: "fused" (one loop for fluid and boundary particles, each neighbour's kind
-  // from its entry, the pair terms' options compiled in) or "plain" (the shared cell update).
-  std::string listWalk = "fused";
+  // The pair list's walk: "prefetch" (one loop for fluid and boundary particles, each neighbour's kind
+  // from its entry, the pair terms' options compiled in, the next neighbour loaded ahead), "fused"
+  // (the same, neighbours beyond the support passed over first) or "plain" (the shared cell update).
+  std::string listWalk = "prefetch";
   // The CUDA search of the list's candidates: "warp" (a warp's 32 cells share one search) or
   // "thread" (each cell its own, as the CPU does); the same list.
   std::string listBuild = "thread";

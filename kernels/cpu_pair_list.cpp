@@ -27,7 +27,7 @@ void buildPairList(ConstStateView s, GridDims g, const ExactSearch& x, const Exa
     std::uint32_t widest = 0;
     const std::size_t i1 = std::min(l.cells, std::size_t(gr + 1) * kListGroup);
     for (std::size_t i = std::size_t(gr) * kListGroup; i < i1; ++i) {
-      const std::uint32_t n = forEachListCandidate(s, l.first + i, listSpec, entries, bins, p, [](std::size_t) {});
+      const std::uint32_t n = forEachListCandidate(s, l.first + i, listSpec, entries, bins, p, [](std::uint32_t, bool) {});
       l.count[i] = n;
       widest = std::max(widest, n);
       total += n;
@@ -44,11 +44,10 @@ void buildPairList(ConstStateView s, GridDims g, const ExactSearch& x, const Exa
   for (long long i = 0; i < (long long)l.cells; ++i) {
     const std::size_t c = l.first + std::size_t(i);
     l.ref[std::size_t(i)] = listReference(s, c, p);
-    std::uint64_t slot = listSlot(v, c, 0);
-    const std::uint32_t n = forEachListCandidate(s, c, listSpec, entries, bins, p, [&](std::size_t j) {
-      l.slots[slot] = std::uint32_t(j);  // an entry (listEntry)
-      slot += kListGroup;
-    });
+    ListWriter w{l.slots.data() + listSlot(v, c, 0), l.count[std::size_t(i)]};
+    const std::uint32_t n = forEachListCandidate(s, c, listSpec, entries, bins, p,
+                                                 [&](std::uint32_t e, bool close) { w.put(e, close); });
+    w.finish();
     if (n != l.count[std::size_t(i)]) mismatch = std::max(mismatch, (long long)c);
   }
   if (mismatch >= 0)

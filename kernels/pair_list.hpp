@@ -18,6 +18,10 @@
 // neighbour's cell, with kListBoundary set when it holds a boundary particle: the walk needs no id.
 // Only particles are listed (a filler, a void cell or an excluded particle never is: none becomes
 // a particle again, and an exclusion renews the list), so the walk tests no id either.
+// Order, the same on both backends: a cell's candidates within the support at the build first, then
+// those of the skin, each in the search's order (ListWriter). A warp's lanes then reach their skin
+// candidates at about the same step, and the pair terms, which a skin candidate almost never enters,
+// are passed over by the whole warp instead of run for the lane that still has a close one.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -90,11 +94,45 @@ struct ListNeighbours {
   }
 };
 
+// Writes one cell's candidates into its slots in the list's order (those within the support at the
+// build first, then the skin's, each in the order put): a close one forward from slot 0, a skin one
+// backward from the last slot it may use (cap - 1), and at the end the skin's reversed into search
+// order and moved down behind the close ones. cap: the cell's count where it is known (a counted
+// fill), else its room (the CUDA one-pass fill); past cap nothing is written (the one-pass fill then
+// moves the group and fills it again with its count known).
+struct ListWriter {
+  std::uint32_t* slots = nullptr;  // the cell's slot 0; slot k at slots[kListGroup * k]
+  std::uint32_t cap = 0, close = 0, skin = 0;
+  NGRID_HD void put(std::uint32_t entry, bool withinSupport) {
+    if (withinSupport) {
+      if (close + skin < cap) slots[std::size_t(kListGroup) * close] = entry;
+      ++close;
+    } else {
+      if (close + skin < cap) slots[std::size_t(kListGroup) * (cap - 1 - skin)] = entry;
+      ++skin;
+    }
+  }
+  NGRID_HD std::uint32_t count() const { return close + skin; }
+  NGRID_HD void finish() {
+    if (close + skin > cap || skin == 0) return;
+    std::uint32_t* s = slots;
+    const std::size_t g = kListGroup;
+    for (std::uint32_t a = cap - skin, b = cap - 1; a < b; ++a, --b) {  // into search order
+      const std::uint32_t t = s[g * a];
+      s[g * a] = s[g * b];
+      s[g * b] = t;
+    }
+    for (std::uint32_t k = 0; close + skin < cap && k < skin; ++k) s[g * (close + k)] = s[g * (cap - skin + k)];
+  }
+};
+
 // The candidates of the particle in cell c for the list, in the search's order: every cell the exact
 // search visits (fluid cells only for a boundary particle) closer than the list's reach, itself
 // excepted. listSpec: the search's bins, queried with the list's reach (src/search_choice.cpp).
 // Only particles count (a fluid particle's neighbours of any kind, a boundary particle's fluid ones):
-// the others add no pair term. Calls put(entry) for each (listEntry); returns how many.
+// the others add no pair term. Calls put(entry, within the support) for each (listEntry; the pair
+// terms' own test, r^2 < h2; every one counts as within where !listSpec.closeFirst, so the list keeps
+// the search's order); returns how many.
 template <class Put>
 NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, const ExactSearchSpec& listSpec,
                                             const SearchEntry* entries, const std::uint32_t* binStart,
@@ -110,8 +148,9 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
     if (aBoundary ? !isFluid(idj, p) : isFiller(idj, p)) return;
     const Vec4 pb = s.posp[j];
     const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-    if (dx * dx + dy * dy + dz * dz < listSpec.reach2) {
-      put(listEntry(j, isBoundary(idj, p)));
+    const float r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 < listSpec.reach2) {
+      put(listEntry(j, isBoundary(idj, p)), r2 < p.h2 || !listSpec.closeFirst);
       ++n;
     }
   });
@@ -122,12 +161,13 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
 // same pair terms in the same order as interactionCell over ListNeighbours, so the same bits): one
 // loop for fluid and boundary particles, so that a warp holding both runs it once; each neighbour's
 // kind from its entry, no id read.
-// SkipFar (the default walk): each lane first passes over its listed neighbours beyond the support
-// (the pair terms' own test, kernels/wcsph_math.hpp: they would add nothing), so that a warp's lanes
-// run the pair terms together on neighbours within it; on the card a warp otherwise runs the full
-// terms for every listed candidate any lane holds, the skin's included (about 30% at skin 0.1).
-// !SkipFar (gpu.list_walk = "prefetch", the walk before 2026-12-24's seventh session): every listed
-// neighbour through the pair terms, the next one's state loaded before this one's terms.
+// !SkipFar (gpu.list_walk = "prefetch", the CUDA default): every listed neighbour through the pair
+// terms, the next one's state loaded before this one's terms, so that the loads overlap the terms.
+// SkipFar (gpu.list_walk = "fused"; the CPU's walk): each lane first passes over its listed neighbours
+// beyond the support (the pair terms' own test, kernels/wcsph_math.hpp: they would add nothing). On the
+// card each skip is two dependent loads and a warp waits for its longest run of skips: an H200
+// measured the interaction 1.7x slower with it (0.785 against 0.461 ms a step at 326k, 2.47 against
+// 1.44 at 1.19M; bench/race/results/2026-12-24h_h200). On the CPU there is no warp to wait for.
 template <bool SkipFar = true>
 NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairListView& l, std::size_t c,
                                     const SphParams& p, StepMaxima& m) {

@@ -54,8 +54,8 @@ enum StateSum : int {
   kSumMomentumZ,
   kSumSpeed2,      // sum of |v|^2
   kSumHeight,      // sum of -g . (x - lo)
-  kSumDensity,     // sum of rho
-  kSumDensity2,    // sum of rho^2
+  kSumDensity,     // sum of (rho - rho0)
+  kSumDensity2,    // sum of (rho - rho0)^2: about rho0, so that the spread does not cancel (rho ~ 1000, spread ~ 1)
   kSumEscaped,     // fluid particles past a wall (WallPlanes::crossed)
   kSumExcluded,    // particles excluded from the run (kernels/excluded.hpp)
   kStateSums
@@ -95,8 +95,9 @@ NGRID_HD void addParticle(StateSums& s, const Vec4& x, const Vec4& v, std::uint3
   s.sum[kSumHeight] -= double(p.gravity[0]) * (x.x - p.lo[0]) + double(p.gravity[1]) * (x.y - p.lo[1]) +
                        double(p.gravity[2]) * (x.z - p.lo[2]);
   const double rho = stateDensity(v);
-  s.sum[kSumDensity] += rho;
-  s.sum[kSumDensity2] += rho * rho;
+  const double drho = rho - double(p.rho0);
+  s.sum[kSumDensity] += drho;
+  s.sum[kSumDensity2] += drho * drho;
   if (w.crossed(x)) s.sum[kSumEscaped] += 1.0;
   const double t[kStateTops] = {-rho, rho, double(x.x), double(x.y), double(x.z)};
   // A NaN (a state gone bad between the checks) never wins, as std::max ignores it.

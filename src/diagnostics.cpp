@@ -43,8 +43,11 @@ Diagnostics diagnosticsFromSums(const StateSums& s, const SphParams& p) {
   d.escaped = (long long)s.sum[kSumEscaped];
   d.excluded = (long long)s.sum[kSumExcluded];
   if (n > 0) {
-    d.densityMean = s.sum[kSumDensity] / n;
-    d.densityStd = std::sqrt(std::max(0.0, s.sum[kSumDensity2] / n - d.densityMean * d.densityMean));
+    // The sums are of rho - rho0: the spread's two terms are of the spread's size, not of rho0^2
+    // (summed about 1000 kg/m^3, an order of summation moved the spread by 2e-8 relative).
+    const double shift = s.sum[kSumDensity] / n;
+    d.densityMean = double(p.rho0) + shift;
+    d.densityStd = std::sqrt(std::max(0.0, s.sum[kSumDensity2] / n - shift * shift));
   }
   return d;
 }

@@ -65,8 +65,8 @@ constexpr Choice<ExactKernel> kExactKernels[] = {
 };
 
 constexpr Choice<ListWalk> kListWalks[] = {
-    {ListWalk::Fused, "fused", "one loop for fluid and boundary particles, the neighbour's kind from its entry, the pair terms' options compiled in, neighbours beyond the support passed over before the pair terms"},
-    {ListWalk::Prefetch, "prefetch", "the fused walk with every listed neighbour through the pair terms, the next one's state loaded ahead (the default until 2026-12-24)"},
+    {ListWalk::Prefetch, "prefetch", "one loop for fluid and boundary particles, the neighbour's kind from its entry, the pair terms' options compiled in, every listed neighbour through the pair terms, the next one's state loaded ahead"},
+    {ListWalk::Fused, "fused", "the prefetch walk with the neighbours beyond the support passed over before the pair terms (measured 1.7x slower on an H200: each skip is two dependent loads)"},
     {ListWalk::Plain, "plain", "the shared cell update over the list (an id read a neighbour)"},
 };
 

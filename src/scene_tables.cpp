@@ -401,6 +401,7 @@ void readGrid(Reader& r, Scene& s) {
   if (!(s.listSkin >= 0 && s.listSkin <= 1))
     fail(origin, "grid.list_skin must be in [0, 1] (a fraction of the support; 0: no pair list), got " +
                      std::to_string(s.listSkin));
+  s.listCloseFirst = r.boolean("grid.list_close_first", s.listCloseFirst);
 }
 
 void readRun(Reader& r, Scene& s) {

@@ -107,6 +107,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     if (phys_.wcsph && scene_.listSkin > 0) {
       gridSearch_.listSkin = float(scene_.listSkin);
       gridSearch_.list = exactSearchFor(scene_, params_, margin, 1.0 + scene_.listSkin);
+      gridSearch_.list.closeFirst = scene_.listCloseFirst;
     }
   }
   // mDBC's ghost nodes, by boundary id (one rank: the check above).

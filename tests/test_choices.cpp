@@ -102,8 +102,8 @@ TEST(Choices, EverySceneChoiceRoundTripsThroughItsName) {
                    {{OutputFormat::Vtk, "vtk"}, {OutputFormat::Hdf5, "hdf5"}, {OutputFormat::None, "none"}});
   expectRoundTrips(Integrator::Verlet, {{Integrator::Verlet, "verlet"}, {Integrator::Symplectic, "symplectic"}});
   expectRoundTrips(ExactKernel::Queued, {{ExactKernel::Queued, "queued"}, {ExactKernel::Flat, "flat"}});
-  expectRoundTrips(ListWalk::Fused,
-                   {{ListWalk::Fused, "fused"}, {ListWalk::Prefetch, "prefetch"}, {ListWalk::Plain, "plain"}});
+  expectRoundTrips(ListWalk::Prefetch,
+                   {{ListWalk::Prefetch, "prefetch"}, {ListWalk::Fused, "fused"}, {ListWalk::Plain, "plain"}});
   expectRoundTrips(ListBuild::Thread, {{ListBuild::Thread, "thread"}, {ListBuild::Warp, "warp"}});
   expectRoundTrips(GpuGather::Tiled, {{GpuGather::Tiled, "tiled"},
                                       {GpuGather::Tiled1, "tiled1"},
@@ -120,7 +120,7 @@ TEST(Choices, TheSceneReadsEachChoiceThroughItsTable) {
   EXPECT_EQ(def.format, OutputFormat::Vtk);
   EXPECT_EQ(def.gpuGather, GpuGather::Tiled);
   EXPECT_EQ(def.exactKernel, ExactKernel::Queued);
-  EXPECT_EQ(def.listWalk, ListWalk::Fused);
+  EXPECT_EQ(def.listWalk, ListWalk::Prefetch);
   EXPECT_EQ(def.listBuild, ListBuild::Thread);
   EXPECT_EQ(def.listRoom, 0.125);
   const Scene set = defaultScene({"physics.kernel=cubic", "physics.viscosity_model=laminar",
@@ -149,7 +149,7 @@ TEST(Choices, ASceneNamesTheKeyAndEveryKnownValue) {
   EXPECT_EQ(sceneError({"gpu.exact_kernel=fast"}),
             "scene <default dam break>: gpu.exact_kernel must be one of queued, flat; got \"fast\"");
   EXPECT_EQ(sceneError({"gpu.list_walk=fast"}),
-            "scene <default dam break>: gpu.list_walk must be one of fused, prefetch, plain; got \"fast\"");
+            "scene <default dam break>: gpu.list_walk must be one of prefetch, fused, plain; got \"fast\"");
   EXPECT_EQ(sceneError({"gpu.list_build=block"}),
             "scene <default dam break>: gpu.list_build must be one of thread, warp; got \"block\"");
   EXPECT_NE(sceneError({"gpu.list_room=5"}).find("gpu.list_room"), std::string::npos);

@@ -139,3 +139,28 @@ TEST(Diagnostics, ANotANumberDensityNeverBecomesTheLeastOrLargest) {
     EXPECT_EQ(d.densityMax, double(hi)) << "NaN at " << bad;
   }
 }
+
+// The density spread is summed about the rest density: summed about zero, rho^2 ~ 1e6 against a
+// spread^2 ~ 0.1 lost eight digits, and the card's block order moved the spread by 2e-8 relative
+// (H200, 2026-12-24). The spread of 20,000 densities near 1000 kg/m^3 equals the two-pass value and
+// does not depend on the order the cells are summed in.
+TEST(Diagnostics, TheDensitySpreadDoesNotCancelAgainstTheRestDensity) {
+  SphParams p;
+  std::vector<Placed> ps;
+  const std::size_t n = 20000;
+  for (std::size_t i = 0; i < n; ++i) ps.push_back({{0.5f, 0.5f, 0.5f, 0}, ParticleKind::Fluid});
+  HostState s = stateOf(ps, p), reversed = s;
+  p.rho0 = 1000.0f;
+  for (std::size_t i = 0; i < n; ++i) s.veld[i].w = 1000.3f + 0.5f * float(std::sin(0.37 * double(i)));
+  for (std::size_t i = 0; i < n; ++i) reversed.veld[i].w = s.veld[n - 1 - i].w;
+  long double mean = 0, var = 0;
+  for (std::size_t i = 0; i < n; ++i) mean += s.veld[i].w;
+  mean /= n;
+  for (std::size_t i = 0; i < n; ++i) var += (s.veld[i].w - mean) * (s.veld[i].w - mean);
+  const double spread = double(std::sqrt(var / n));
+  const Diagnostics a = computeDiagnostics(s, p), b = computeDiagnostics(reversed, p);
+  ASSERT_GT(spread, 0.3);
+  EXPECT_NEAR(a.densityStd, spread, 1e-12 * spread);
+  EXPECT_NEAR(b.densityStd, spread, 1e-12 * spread);
+  EXPECT_NEAR(a.densityMean, double(mean), 1e-12 * 1000);
+}

@@ -34,8 +34,9 @@ struct FreshList {
   HostState s;
   cpu::ExactSearch x;
   cpu::PairList l;
-  FreshList() : sim(parseScene(tank("[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.12, 0.12, 0.15]\n"), "<fresh list>", {}),
-                    cpuOnly()) {
+  explicit FreshList(const std::vector<std::string>& sets = {})
+      : sim(parseScene(tank("[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.12, 0.12, 0.15]\n"), "<fresh list>", sets),
+            cpuOnly()) {
     s = sim.fetch();
     x.spec = sim.gridSearch().exact;
     cpu::buildExactSearch(s.cview(), s.dims, sim.params(), x);
@@ -195,6 +196,65 @@ TEST(PairList, EveryEntryNamesAParticleOfTheKindItsFlagSays) {
   EXPECT_GT(entries, 1000);
   EXPECT_GT(boundary, 100);  // the tank's walls are listed by the fluid beside them
   EXPECT_EQ(wrong, 0);
+}
+
+// The list's order: each cell's candidates within the support at the build first, then the skin's,
+// each group in the order the search visits them (what both backends write, ListWriter); the GPU
+// tests hold the CUDA builds to the CPU's list.
+TEST(PairList, CloseCandidatesComeFirstThenTheSkinsEachInSearchOrder) {
+  for (const bool closeFirst : {true, false}) {
+    FreshList f({closeFirst ? "grid.list_close_first=true" : "grid.list_close_first=false"});
+    const HostState& s = f.s;
+    const cpu::PairList& l = f.l;
+    const SphParams& p = f.sim.params();
+    const PairListView v = l.view();
+    ExactSearchSpec search = f.sim.gridSearch().list;
+    ASSERT_EQ(search.closeFirst, closeFirst);
+    search.closeFirst = true;  // to learn which candidates lie within the support
+    long long close = 0, skin = 0, mixed = 0, wrong = 0;
+    for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
+      std::vector<std::uint32_t> near, far, all;
+      forEachListCandidate(s.cview(), c, search, f.x.entries.data(), f.x.binStart.data(), p, [&](std::uint32_t e, bool in) {
+        (in ? near : far).push_back(e);
+        all.push_back(e);
+      });
+      std::vector<std::uint32_t> want = near, got;
+      want.insert(want.end(), far.begin(), far.end());
+      if (!closeFirst) want = all;
+      for (std::uint32_t k = 0; k < l.count[c - l.first]; ++k) got.push_back(l.slots[listSlot(v, c, k)]);
+      close += (long long)near.size();
+      skin += (long long)far.size();
+      mixed += !near.empty() && !far.empty() && want != all;
+      if (got != want) ++wrong;
+    }
+    EXPECT_GT(close, 1000);
+    EXPECT_GT(skin, 100);
+    if (closeFirst) EXPECT_GT(mixed, 100) << "the two orders differ";
+    EXPECT_EQ(wrong, 0) << (closeFirst ? "close first" : "search order");
+  }
+}
+
+// The writer with room to spare (the CUDA one-pass fill): the skin's written from the top of the room
+// and moved down behind the close ones; past the room nothing is written.
+TEST(PairList, TheWriterOrdersCloseThenSkinWhateverItsRoom) {
+  const std::uint32_t order[] = {10, 11, 12, 13, 14, 15, 16};
+  const bool in[] = {false, true, false, true, true, false, true};
+  const std::vector<std::uint32_t> want = {11, 13, 14, 16, 10, 12, 15};
+  for (std::uint32_t cap = 7; cap <= 12; ++cap) {
+    std::vector<std::uint32_t> slots(std::size_t(kListGroup) * cap, 0xdeadu);
+    ListWriter w{slots.data(), cap};
+    for (int k = 0; k < 7; ++k) w.put(order[k], in[k]);
+    w.finish();
+    ASSERT_EQ(w.count(), 7u);
+    for (std::uint32_t k = 0; k < 7; ++k) EXPECT_EQ(slots[std::size_t(kListGroup) * k], want[k]) << "room " << cap;
+  }
+  std::vector<std::uint32_t> slots(std::size_t(kListGroup) * 4, 0xdeadu);
+  ListWriter w{slots.data(), 4};
+  for (int k = 0; k < 7; ++k) w.put(order[k], in[k]);
+  w.finish();
+  EXPECT_EQ(w.count(), 7u);
+  for (std::size_t i = 0; i < slots.size(); ++i)
+    if (i % kListGroup) EXPECT_EQ(slots[i], 0xdeadu) << "only the cell's own slots are written";
 }
 
 // The fused walk (listedInteractionCell: one loop, kinds from the entries, the next neighbour loaded

@@ -30,11 +30,12 @@ NAMES = {
     "gridk-queued": "ngrid, exact grid (warp queues)",
     "gridk-flat": "ngrid, exact grid (flat warp queues, EXPERIMENTAL)",
     "gridl-0": "ngrid, exact grid, no pair list",
-    "gridw-fused": "ngrid, exact grid, pair list, fused walk",
+    "gridw-fused": "ngrid, exact grid, pair list, neighbours beyond the support skipped first",
     "gridw-plain": "ngrid, exact grid, pair list, plain walk",
-    "gridw-prefetch": "ngrid, exact grid, pair list, fused walk without the skip (every candidate through the pair terms)",
+    "gridw-prefetch": "ngrid, exact grid, pair list, every candidate through the pair terms",
     "gridb-warp": "ngrid, exact grid, pair list built a warp at a time",
     "gridb-thread": "ngrid, exact grid, pair list built a thread a cell",
+    "grido-search": "ngrid, exact grid, pair list in the search's order (not close first)",
     "uniform": "ngrid, comparator (cell list)",
     "stencil": "ngrid, paper's stencil",
 }
@@ -70,6 +71,14 @@ def ngrid_run(path):
             "bpp": j.get("bytes_per_particle"), "split": split, "device": j.get("device")}
 
 
+def name(code):
+    if code in NAMES:
+        return NAMES[code]
+    if code.startswith("gridl-"):
+        return f"ngrid, exact grid, pair list skin {code[6:]}"
+    return "ngrid, " + code
+
+
 def fmt(x, spec):
     return "-" if x is None else format(x, spec)
 
@@ -81,7 +90,7 @@ def main():
     root = sys.argv[1]
     runs = {}
     for d in sorted(os.listdir(root)):
-        m = re.fullmatch(r"([a-z0-9-]+?)_(\d+)", d)
+        m = re.fullmatch(r"([a-z0-9.-]+?)_(\d+)", d)  # gridl-0.05_000428 too
         if not m:
             continue
         code, tag = m.groups()
@@ -104,7 +113,7 @@ def main():
             if not r:
                 continue
             speed = base / r["per_sim_s"] if base and r["per_sim_s"] else None
-            print(f"| {dp} | {NAMES.get(code, 'ngrid, ' + code)} | {fmt(r['particles'], ',')} | {r['steps']} | {fmt(r['ms'], '.3f')} | "
+            print(f"| {dp} | {name(code)} | {fmt(r['particles'], ',')} | {r['steps']} | {fmt(r['ms'], '.3f')} | "
                   f"{fmt(r['per_sim_s'], '.1f')} | {fmt(speed, '.2f')}x | {fmt(r['bpp'], '.0f')} | {r['split'] or '-'} |")
     devices = {r.get("device") for d in runs.values() for r in d.values() if r.get("device")}
     for d in sorted(devices):

@@ -34,7 +34,7 @@ __global__ void countCandidates(ConstStateView s, std::size_t first, std::size_t
                                 std::uint32_t* count, std::uint64_t* groupSlots, unsigned long long* total) {
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   const std::uint32_t n =
-      listCandidates(warp, s, first + i, i < cells, nx, spec, entries, binStart, p, [](std::uint32_t) {});
+      listCandidates(warp, s, first + i, i < cells, nx, spec, entries, binStart, p, [](std::uint32_t, bool) {});
   if (i < cells) count[i] = n;
   const unsigned widest = __reduce_max_sync(kFull, n);
   const unsigned sum = __reduce_add_sync(kFull, n);
@@ -51,11 +51,10 @@ __device__ void fillCounted(ConstStateView s, const PairListView& l, std::size_t
                             const std::uint32_t* binStart, const SphParams& p, std::uint32_t* slots, BadFlags* bad,
                             int check) {
   const std::size_t c = l.first + i;
-  std::uint64_t slot = valid ? listSlot(l, c, 0) : 0;
-  const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p, [&](std::uint32_t e) {
-    slots[slot] = e;
-    slot += kListGroup;
-  });
+  ListWriter w{valid ? slots + listSlot(l, c, 0) : slots, valid ? l.count[i] : 0u};
+  const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p,
+                                         [&](std::uint32_t e, bool close) { w.put(e, close); });
+  w.finish();
   if (valid && n != l.count[i]) markBad(bad, check, (long long)c);
 }
 
@@ -95,17 +94,15 @@ __global__ void fillCandidatesCapped(ConstStateView s, PairListView l, std::size
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   const bool valid = i < cells;
   const std::size_t c = l.first + i, g = i / kListGroup;
-  std::uint64_t slot = 0, end = 0, room = 0;
+  std::uint64_t room = 0;
   if (valid) {
     ref[i] = listReference(s, c, p);
-    end = l.start[g + 1];
-    room = (end - l.start[g]) / kListGroup;
-    slot = listSlot(l, c, 0);
+    room = (l.start[g + 1] - l.start[g]) / kListGroup;
   }
-  const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p, [&](std::uint32_t e) {
-    if (slot < end) slots[slot] = e;
-    slot += kListGroup;
-  });
+  ListWriter w{valid ? slots + listSlot(l, c, 0) : slots, std::uint32_t(room)};
+  const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p,
+                                         [&](std::uint32_t e, bool close) { w.put(e, close); });
+  w.finish();
   if (valid) {
     count[i] = n;
     if (n > room) atomicOr(overflow, 1u);
@@ -157,7 +154,7 @@ __global__ void interactListedPlain(ConstStateView src, Vec4* res, PairListView 
   blockMaxima(m, scratch, maxima);
 }
 
-// gpu.list_walk = "fused" (the default): listedInteractionCell, with the pair terms' options fixed at
+// gpu.list_walk = "prefetch" (the default) and "fused": listedInteractionCell, with the pair terms' options fixed at
 // compile time where Kernel, Viscosity and Diffusion are not -1 (the scene's choices written into a
 // local copy of the parameters, so that the compiler drops the branches on them; the same
 // arithmetic, so the same bits).

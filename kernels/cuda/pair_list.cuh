@@ -27,8 +27,9 @@ class PairListGpu {
   // The largest squared displacement of a real particle of the listed cells since the build; syncs.
   float displacement2(ConstStateView s, const SphParams& p, cudaStream_t st);
   PairListStats stats() const { return {candidates_, deviceBytes(), relocations_}; }
-  // gpu.list_walk: "fused" (listedInteractionCell, the default), "prefetch" (listedInteractionCell
-  // without skipping the neighbours beyond the support) or "plain" (interactionCell).
+  // gpu.list_walk: "prefetch" (listedInteractionCell<false>, the default: every listed neighbour through
+  // the pair terms), "fused" (listedInteractionCell<true>: the neighbours beyond the support passed
+  // over first) or "plain" (interactionCell).
   void setWalk(const std::string& walk);
   std::string walk() const { return walk_ == Walk::Plain ? "plain" : walk_ == Walk::Prefetch ? "prefetch" : "fused"; }
   // gpu.list_build: "thread" (forEachListCandidate, the default) or "warp" (kernels/cuda/warp_candidates.cuh).
@@ -56,7 +57,7 @@ class PairListGpu {
   long long relocations_ = 0;  // one-pass builds that moved overflowing groups and filled them again
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
   enum class Walk { Fused, Prefetch, Plain };
-  Walk walk_ = Walk::Fused;
+  Walk walk_ = Walk::Prefetch;
   bool threadBuild_ = true;
   std::uint32_t nx_ = 1;  // the grid's cells per row (the warp search's rows)
   float room_ = 0.125f;

@@ -114,8 +114,9 @@ __device__ void offerBinRow(ConstStateView s, const WarpBox& q, const BinWindow&
         // A lane takes an entry only where its own window would have visited it.
         if (!(ej >= own0 && ej < own1) || j == me.c || (me.boundary ? !isFluid(ib, p) : isFiller(ib, p))) continue;
         const float dx = me.pa.x - bx, dy = me.pa.y - by, dz = me.pa.z - bz;
-        if (dx * dx + dy * dy + dz * dz < spec.reach2) {
-          put(listEntry(j, isBoundary(ib, p)));
+        const float r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 < spec.reach2) {
+          put(listEntry(j, isBoundary(ib, p)), r2 < p.h2 || !spec.closeFirst);
           ++me.n;
         }
       }

@@ -106,7 +106,7 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
         // flattened queues too).
         std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"},
                                                          {"gpu.gather=tiled", "gpu.list_walk=plain"},
-                                                         {"gpu.gather=tiled", "gpu.list_walk=prefetch"}};
+                                                         {"gpu.gather=tiled", "gpu.list_walk=fused"}};
         if (list) kernels.push_back({"gpu.gather=tiled", "gpu.list_build=warp"});
         if (!skin.empty() && list) {  // no room in the one-pass build: groups outgrow it and are moved
           kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0"});
