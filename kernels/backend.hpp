@@ -219,7 +219,7 @@ struct GpuTuning {
   std::string listWalk = "prefetch";
   // The CUDA search of the list's candidates: "warp" (a warp's 32 cells share one search) or
   // "thread" (each cell its own, as the CPU does); the same list.
-  std::string listBuild = "thread";
+  std::string listBuild = "warp";
   // The CUDA list build fills in one pass into each group's last width and this fraction of it more
   // (at least 8 candidates a cell when above 0); a group that outgrows it is moved and filled again.
   double listRoom = 0.125;

@@ -39,7 +39,7 @@ struct ExactSearchSpec {
   float below[3] = {0, 0, 0}; // m: the window below a query box: reach + maxExtent, with the margin
   float above = 0;            // m: the window above a query box: reach, with the margin
   float maxExtent[3] = {0, 0, 0};  // m: the widest box an entry of a whole brick may have per axis
-  bool closeFirst = true;     // a pair list's order (grid.list_close_first, kernels/pair_list.hpp ListWriter)
+  bool closeFirst = false;    // a pair list's order (grid.list_close_first, kernels/pair_list.hpp ListWriter)
 
   NGRID_HD std::uint32_t bins() const { return std::uint32_t(nb[0]) * std::uint32_t(nb[1]) * std::uint32_t(nb[2]); }
   // The bin of coordinate x on axis a: monotone in x, anything outside (and +inf) clamped to a border.

@@ -18,10 +18,11 @@
 // neighbour's cell, with kListBoundary set when it holds a boundary particle: the walk needs no id.
 // Only particles are listed (a filler, a void cell or an excluded particle never is: none becomes
 // a particle again, and an exclusion renews the list), so the walk tests no id either.
-// Order, the same on both backends: a cell's candidates within the support at the build first, then
-// those of the skin, each in the search's order (ListWriter). A warp's lanes then reach their skin
-// candidates at about the same step, and the pair terms, which a skin candidate almost never enters,
-// are passed over by the whole warp instead of run for the lane that still has a close one.
+// Order, the same on both backends: the search's (grid.list_close_first = false, the default), or a
+// cell's candidates within the support at the build first, then the skin's, each in the search's order
+// (ListWriter), so that a warp's lanes reach their skin candidates at about the same step and pass
+// over the pair terms together. The latter measured slower on an H100 (2026-12-24: the walk 1% to 4%
+// faster at 326k and 1.19M particles, 4% slower at 10.8M, the build 17% to 22% slower).
 #pragma once
 #include <cstddef>
 #include <cstdint>

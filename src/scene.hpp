@@ -89,7 +89,7 @@ struct Scene {
   double binSize = 1.0;              // the bins' size, in supports (2h for WCSPH, h for Mueller)
   Vec3d brickExtent{10.0, 3.0, 4.0}; // spacings: a brick's box wider than this on an axis is split into its cells
   double listSkin = 0.1;             // WCSPH: the pair list's skin, a fraction of the support (0: search every step)
-  bool listCloseFirst = true;        // the list's candidates within the support first (false: the search's order)
+  bool listCloseFirst = false;       // true: the list's candidates within the support first (measured slower); false: the search's order
 
   // run
   double endTime = 1.0;      // s
@@ -107,7 +107,7 @@ struct Scene {
   GpuGather gpuGather = GpuGather::Tiled;  // tiled | tiled1 | tiled4 | direct
   ExactKernel exactKernel = ExactKernel::Queued;  // queued | flat (EXPERIMENTAL)
   ListWalk listWalk = ListWalk::Prefetch;         // prefetch | fused | plain
-  ListBuild listBuild = ListBuild::Thread;        // thread | warp
+  ListBuild listBuild = ListBuild::Warp;          // warp | thread
   double listRoom = 0.125;                        // the CUDA list build's room to spare (0: none)
   int gpuSortRounds = 4;
 

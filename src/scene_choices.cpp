@@ -71,8 +71,8 @@ constexpr Choice<ListWalk> kListWalks[] = {
 };
 
 constexpr Choice<ListBuild> kListBuilds[] = {
-    {ListBuild::Thread, "thread", "each cell searches its own window (forEachListCandidate, as the CPU does)"},
     {ListBuild::Warp, "warp", "a warp's 32 cells share one search: each entry and particle near their box read once and shuffled round"},
+    {ListBuild::Thread, "thread", "each cell searches its own window (forEachListCandidate, as the CPU does)"},
 };
 
 constexpr ChoiceTable<PhysicsModel> kModelTable{kModels};

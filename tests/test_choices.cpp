@@ -104,7 +104,7 @@ TEST(Choices, EverySceneChoiceRoundTripsThroughItsName) {
   expectRoundTrips(ExactKernel::Queued, {{ExactKernel::Queued, "queued"}, {ExactKernel::Flat, "flat"}});
   expectRoundTrips(ListWalk::Prefetch,
                    {{ListWalk::Prefetch, "prefetch"}, {ListWalk::Fused, "fused"}, {ListWalk::Plain, "plain"}});
-  expectRoundTrips(ListBuild::Thread, {{ListBuild::Thread, "thread"}, {ListBuild::Warp, "warp"}});
+  expectRoundTrips(ListBuild::Warp, {{ListBuild::Warp, "warp"}, {ListBuild::Thread, "thread"}});
   expectRoundTrips(GpuGather::Tiled, {{GpuGather::Tiled, "tiled"},
                                       {GpuGather::Tiled1, "tiled1"},
                                       {GpuGather::Tiled4, "tiled4"},
@@ -121,12 +121,12 @@ TEST(Choices, TheSceneReadsEachChoiceThroughItsTable) {
   EXPECT_EQ(def.gpuGather, GpuGather::Tiled);
   EXPECT_EQ(def.exactKernel, ExactKernel::Queued);
   EXPECT_EQ(def.listWalk, ListWalk::Prefetch);
-  EXPECT_EQ(def.listBuild, ListBuild::Thread);
+  EXPECT_EQ(def.listBuild, ListBuild::Warp);
   EXPECT_EQ(def.listRoom, 0.125);
   const Scene set = defaultScene({"physics.kernel=cubic", "physics.viscosity_model=laminar",
                                   "physics.density_diffusion_term=fourtakas_full", "output.format=hdf5",
                                   "gpu.gather=tiled4", "gpu.exact_kernel=flat", "gpu.list_walk=plain",
-                                  "gpu.list_room=0.5", "gpu.list_build=warp"});
+                                  "gpu.list_room=0.5", "gpu.list_build=thread"});
   EXPECT_EQ(set.kernel, kKernelCubic);
   EXPECT_EQ(set.viscosityModel, kViscosityLaminar);
   EXPECT_EQ(set.diffusionTerm, kDiffusionFourtakasFull);
@@ -134,7 +134,7 @@ TEST(Choices, TheSceneReadsEachChoiceThroughItsTable) {
   EXPECT_EQ(set.gpuGather, GpuGather::Tiled4);
   EXPECT_EQ(set.exactKernel, ExactKernel::Flat);
   EXPECT_EQ(set.listWalk, ListWalk::Plain);
-  EXPECT_EQ(set.listBuild, ListBuild::Warp);
+  EXPECT_EQ(set.listBuild, ListBuild::Thread);
   EXPECT_EQ(set.listRoom, 0.5);
   EXPECT_EQ(defaultScene({"physics.model=mueller"}).model, kModelMueller);
 }
@@ -151,7 +151,7 @@ TEST(Choices, ASceneNamesTheKeyAndEveryKnownValue) {
   EXPECT_EQ(sceneError({"gpu.list_walk=fast"}),
             "scene <default dam break>: gpu.list_walk must be one of prefetch, fused, plain; got \"fast\"");
   EXPECT_EQ(sceneError({"gpu.list_build=block"}),
-            "scene <default dam break>: gpu.list_build must be one of thread, warp; got \"block\"");
+            "scene <default dam break>: gpu.list_build must be one of warp, thread; got \"block\"");
   EXPECT_NE(sceneError({"gpu.list_room=5"}).find("gpu.list_room"), std::string::npos);
   EXPECT_NE(sceneError({"gpu.list_room=-0.1"}).find("gpu.list_room"), std::string::npos);
   EXPECT_EQ(sceneError({"gpu.gather=tiled2"}),

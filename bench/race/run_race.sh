@@ -73,8 +73,8 @@ for dp in $dps; do
 done
 [[ -n $codesFine ]] || codesFine=$codes
 for code in $codes $codesFine; do
-  [[ " $CODES_KNOWN " == *" $code "* || $code =~ ^gridl-[0-9]+(\.[0-9]+)?$ || $code =~ ^gridb-(warp|thread)$ ]] ||
-    card_usage_error "--codes: unknown code '$code' (of $CODES_KNOWN, gridl-SKIN, gridb-warp, gridb-thread)"
+  [[ " $CODES_KNOWN " == *" $code "* || $code =~ ^gridl-[0-9]+(\.[0-9]+)?$ || $code =~ ^gridb-(warp|thread)$ || $code == grido-search ]] ||
+    card_usage_error "--codes: unknown code '$code' (of $CODES_KNOWN, gridl-SKIN, gridb-warp, gridb-thread, grido-search)"
 done
 if [[ -n $outdir ]]; then
   [[ $CARD_DRY == 1 ]] || { mkdir -p "$outdir" && outdir=$(cd "$outdir" && pwd); } || exit 3

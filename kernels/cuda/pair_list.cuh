@@ -32,7 +32,7 @@ class PairListGpu {
   // over first) or "plain" (interactionCell).
   void setWalk(const std::string& walk);
   std::string walk() const { return walk_ == Walk::Plain ? "plain" : walk_ == Walk::Prefetch ? "prefetch" : "fused"; }
-  // gpu.list_build: "thread" (forEachListCandidate, the default) or "warp" (kernels/cuda/warp_candidates.cuh).
+  // gpu.list_build: "warp" (kernels/cuda/warp_candidates.cuh, the default) or "thread" (forEachListCandidate).
   void setBuild(const std::string& build);
   std::string buildKind() const { return threadBuild_ ? "thread" : "warp"; }
   // gpu.list_room: the one-pass build's room, a fraction of each group's last width (0 to 4).
@@ -58,7 +58,7 @@ class PairListGpu {
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
   enum class Walk { Fused, Prefetch, Plain };
   Walk walk_ = Walk::Prefetch;
-  bool threadBuild_ = true;
+  bool threadBuild_ = false;
   std::uint32_t nx_ = 1;  // the grid's cells per row (the warp search's rows)
   float room_ = 0.125f;
   DeviceArray<std::uint64_t> start_;       // per group, the total at [groups]

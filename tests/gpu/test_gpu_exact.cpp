@@ -107,10 +107,10 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
         std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"},
                                                          {"gpu.gather=tiled", "gpu.list_walk=plain"},
                                                          {"gpu.gather=tiled", "gpu.list_walk=fused"}};
-        if (list) kernels.push_back({"gpu.gather=tiled", "gpu.list_build=warp"});
+        if (list) kernels.push_back({"gpu.gather=tiled", "gpu.list_build=thread"});
         if (!skin.empty() && list) {  // no room in the one-pass build: groups outgrow it and are moved
           kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0"});
-          kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0", "gpu.list_build=warp"});
+          kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0", "gpu.list_build=thread"});
         }
         if (!list)
           kernels = {{"gpu.gather=tiled"}, {"gpu.gather=tiled", "gpu.exact_kernel=flat"}, {"gpu.gather=tiled1"},
