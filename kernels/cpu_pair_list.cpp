@@ -44,7 +44,8 @@ void buildPairList(ConstStateView s, GridDims g, const ExactSearch& x, const Exa
   for (long long i = 0; i < (long long)l.cells; ++i) {
     const std::size_t c = l.first + std::size_t(i);
     l.ref[std::size_t(i)] = listReference(s, c, p);
-    ListWriter w{l.slots.data() + listSlot(v, c, 0), l.count[std::size_t(i)]};
+    const std::uint32_t counted = l.count[std::size_t(i)];
+    ListWriter w{counted ? l.slots.data() + listSlot(v, c, 0) : nullptr, counted};
     const std::uint32_t n = forEachListCandidate(s, c, listSpec, entries, bins, p,
                                                  [&](std::uint32_t e, bool close) { w.put(e, close); });
     w.finish();

@@ -198,9 +198,10 @@ TEST(PairList, EveryEntryNamesAParticleOfTheKindItsFlagSays) {
   EXPECT_EQ(wrong, 0);
 }
 
-// The list's order: each cell's candidates within the support at the build first, then the skin's,
-// each group in the order the search visits them (what both backends write, ListWriter); the GPU
-// tests hold the CUDA builds to the CPU's list.
+// The list's order: the search's (grid.list_close_first = false, the default), or each cell's
+// candidates within the support at the build first, then the skin's, each group in the search's
+// order (what both backends write, ListWriter). The GPU test ReproducibleExactGridEqualsCpuForNSteps
+// holds the CUDA builds to the CPU's state in both orders.
 TEST(PairList, CloseCandidatesComeFirstThenTheSkinsEachInSearchOrder) {
   for (const bool closeFirst : {true, false}) {
     FreshList f({closeFirst ? "grid.list_close_first=true" : "grid.list_close_first=false"});
@@ -235,31 +236,47 @@ TEST(PairList, CloseCandidatesComeFirstThenTheSkinsEachInSearchOrder) {
 }
 
 // The writer with room to spare (the CUDA one-pass fill): the skin's written from the top of the room
-// and moved down behind the close ones; past the room nothing is written.
+// and moved down behind the close ones; past the room nothing is written, nor in other cells' slots.
 TEST(PairList, TheWriterOrdersCloseThenSkinWhateverItsRoom) {
-  const std::uint32_t order[] = {10, 11, 12, 13, 14, 15, 16};
-  const bool in[] = {false, true, false, true, true, false, true};
-  const std::vector<std::uint32_t> want = {11, 13, 14, 16, 10, 12, 15};
-  for (std::uint32_t cap = 7; cap <= 12; ++cap) {
-    std::vector<std::uint32_t> slots(std::size_t(kListGroup) * cap, 0xdeadu);
-    ListWriter w{slots.data(), cap};
-    for (int k = 0; k < 7; ++k) w.put(order[k], in[k]);
-    w.finish();
-    ASSERT_EQ(w.count(), 7u);
-    for (std::uint32_t k = 0; k < 7; ++k) EXPECT_EQ(slots[std::size_t(kListGroup) * k], want[k]) << "room " << cap;
+  struct Case {
+    std::vector<std::uint32_t> put;
+    std::vector<bool> close;
+  };
+  const std::vector<Case> cases = {
+      {{10, 11, 12, 13, 14, 15, 16}, {false, true, false, true, true, false, true}},  // mixed
+      {{20, 21, 22}, {true, true, true}},                                            // no skin
+      {{30, 31, 32}, {false, false, false}},                                         // skin only
+      {{}, {}},                                                                      // none
+  };
+  for (const Case& cs : cases) {
+    std::vector<std::uint32_t> want;
+    for (std::size_t k = 0; k < cs.put.size(); ++k)
+      if (cs.close[k]) want.push_back(cs.put[k]);
+    for (std::size_t k = 0; k < cs.put.size(); ++k)
+      if (!cs.close[k]) want.push_back(cs.put[k]);
+    const std::uint32_t n = std::uint32_t(cs.put.size());
+    for (std::uint32_t cap = 0; cap <= n + 5; ++cap) {
+      const std::uint32_t span = n + 6;  // slots beyond the room, to see that none is written
+      std::vector<std::uint32_t> slots(std::size_t(kListGroup) * span, 0xdeadu);
+      ListWriter w{cap ? slots.data() : nullptr, cap};
+      for (std::size_t k = 0; k < cs.put.size(); ++k) w.put(cs.put[k], cs.close[k]);
+      w.finish();
+      ASSERT_EQ(w.count(), n);
+      for (std::size_t i = 0; i < slots.size(); ++i) {
+        const std::uint32_t k = std::uint32_t(i / kListGroup);
+        if (i % kListGroup || k >= cap) {
+          EXPECT_EQ(slots[i], 0xdeadu) << "slot " << k << " of lane " << i % kListGroup << ", room " << cap;
+        } else if (n <= cap && k < n) {
+          EXPECT_EQ(slots[i], want[k]) << "slot " << k << ", room " << cap;
+        }
+      }
+    }
   }
-  std::vector<std::uint32_t> slots(std::size_t(kListGroup) * 4, 0xdeadu);
-  ListWriter w{slots.data(), 4};
-  for (int k = 0; k < 7; ++k) w.put(order[k], in[k]);
-  w.finish();
-  EXPECT_EQ(w.count(), 7u);
-  for (std::size_t i = 0; i < slots.size(); ++i)
-    if (i % kListGroup) EXPECT_EQ(slots[i], 0xdeadu) << "only the cell's own slots are written";
 }
 
-// The fused walk (listedInteractionCell: one loop, kinds from the entries, the next neighbour loaded
-// ahead) gives every cell the result and maxima of the shared cell update over the same list, bit
-// for bit.
+// Both list walks (listedInteractionCell: one loop, kinds from the entries; the skip walk passing over
+// the candidates beyond the support, the prefetch walk loading the next one ahead) give every cell
+// the result and maxima of the shared cell update over the same list, bit for bit.
 TEST(PairList, TheFusedWalkEqualsTheCellUpdateBitForBit) {
   FreshList f;
   HostState& s = f.s;
@@ -268,19 +285,22 @@ TEST(PairList, TheFusedWalkEqualsTheCellUpdateBitForBit) {
   const cpu::PairList& l = f.l;
   const SphParams& p = f.sim.params();
   const PairListView v = l.view();
-  std::vector<Vec4> fused(s.posp.size()), plain(s.posp.size());
-  StepMaxima mf, mp;
+  std::vector<Vec4> skip(s.posp.size()), prefetch(s.posp.size()), plain(s.posp.size());
+  StepMaxima ms, mf, mp;
   for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
-    listedInteractionCell(s.cview(), fused.data(), v, c, p, mf);
+    listedInteractionCell<true>(s.cview(), skip.data(), v, c, p, ms);
+    listedInteractionCell<false>(s.cview(), prefetch.data(), v, c, p, mf);
     interactionCell(s.cview(), plain.data(), c, p, mp, ListNeighbours{v, c});
   }
   long long differ = 0, moving = 0;
   for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
-    differ += std::memcmp(&fused[c], &plain[c], sizeof(Vec4)) != 0;
-    moving += fused[c].x != 0.0f;
+    differ += std::memcmp(&skip[c], &plain[c], sizeof(Vec4)) != 0;
+    differ += std::memcmp(&prefetch[c], &plain[c], sizeof(Vec4)) != 0;
+    moving += prefetch[c].x != 0.0f;
   }
   EXPECT_GT(moving, 100);
   EXPECT_EQ(differ, 0);
+  EXPECT_EQ(std::memcmp(&ms, &mp, sizeof ms), 0);
   EXPECT_EQ(std::memcmp(&mf, &mp, sizeof mf), 0);
 }
 

@@ -34,7 +34,8 @@ usage: bench/race/run_race.sh [OUTDIR] [options]
   --codes "CODE ..."  of $CODES_KNOWN (default "dsph grid uniform"; grid-X is the exact
                       grid with gpu.gather = X, gridk-X with gpu.exact_kernel = X,
                       gridl-X with grid.list_skin = X (any skin), gridw-X with
-                      gpu.list_walk = X, gridb-warp / gridb-thread with gpu.list_build)
+                      gpu.list_walk = X, gridb-warp / gridb-thread with gpu.list_build,
+                      grido-search / grido-close with grid.list_close_first false / true)
   --codes-fine "..."  the codes at dp < 0.004 (default: --codes)
   --dsph-opts "OPTS"  DualSPHysics' options (default "-cellmode:h", its fastest)
 EOF
@@ -73,8 +74,8 @@ for dp in $dps; do
 done
 [[ -n $codesFine ]] || codesFine=$codes
 for code in $codes $codesFine; do
-  [[ " $CODES_KNOWN " == *" $code "* || $code =~ ^gridl-[0-9]+(\.[0-9]+)?$ || $code =~ ^gridb-(warp|thread)$ || $code == grido-search ]] ||
-    card_usage_error "--codes: unknown code '$code' (of $CODES_KNOWN, gridl-SKIN, gridb-warp, gridb-thread, grido-search)"
+  [[ " $CODES_KNOWN " == *" $code "* || $code =~ ^gridl-[0-9]+(\.[0-9]+)?$ || $code =~ ^gridb-(warp|thread)$ || $code =~ ^grido-(search|close)$ ]] ||
+    card_usage_error "--codes: unknown code '$code' (of $CODES_KNOWN, gridl-SKIN, gridb-warp, gridb-thread, grido-search, grido-close)"
 done
 if [[ -n $outdir ]]; then
   [[ $CARD_DRY == 1 ]] || { mkdir -p "$outdir" && outdir=$(cd "$outdir" && pwd); } || exit 3

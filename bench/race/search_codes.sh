@@ -4,7 +4,7 @@
 # exact grid with gpu.gather = X; gridk-X: the exact grid with gpu.exact_kernel = X (queued, flat);
 # gridl-X: the exact grid with grid.list_skin = X (0: no pair list, the search every step);
 # gridw-X: the exact grid with gpu.list_walk = X (fused, prefetch, plain); gridb-X: with gpu.list_build = X (warp, thread);
-# grido-search: the list in the search's order (grid.list_close_first = false).
+# grido-search / grido-close: the list in the search's order (the default) / its close candidates first.
 searchArgs() {
   SEARCH_ARGS=(--neighbors "${1%%-*}")
   case $1 in
@@ -14,6 +14,7 @@ searchArgs() {
     gridw-*) SEARCH_ARGS=(--neighbors grid --set "gpu.list_walk=\"${1#gridw-}\"") ;;
     gridb-*) SEARCH_ARGS=(--neighbors grid --set "gpu.list_build=\"${1#gridb-}\"") ;;
     grido-search) SEARCH_ARGS=(--neighbors grid --set "grid.list_close_first=false") ;;
+    grido-close) SEARCH_ARGS=(--neighbors grid --set "grid.list_close_first=true") ;;
   esac
   return 0
 }

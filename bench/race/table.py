@@ -35,7 +35,8 @@ NAMES = {
     "gridw-prefetch": "ngrid, exact grid, pair list, every candidate through the pair terms",
     "gridb-warp": "ngrid, exact grid, pair list built a warp at a time",
     "gridb-thread": "ngrid, exact grid, pair list built a thread a cell",
-    "grido-search": "ngrid, exact grid, pair list in the search's order (not close first)",
+    "grido-search": "ngrid, exact grid, pair list in the search's order",
+    "grido-close": "ngrid, exact grid, pair list with its close candidates first",
     "uniform": "ngrid, comparator (cell list)",
     "stencil": "ngrid, paper's stencil",
 }

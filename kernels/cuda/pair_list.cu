@@ -51,7 +51,8 @@ __device__ void fillCounted(ConstStateView s, const PairListView& l, std::size_t
                             const std::uint32_t* binStart, const SphParams& p, std::uint32_t* slots, BadFlags* bad,
                             int check) {
   const std::size_t c = l.first + i;
-  ListWriter w{valid ? slots + listSlot(l, c, 0) : slots, valid ? l.count[i] : 0u};
+  const std::uint32_t counted = valid ? l.count[i] : 0u;
+  ListWriter w{counted ? slots + listSlot(l, c, 0) : nullptr, counted};
   const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p,
                                          [&](std::uint32_t e, bool close) { w.put(e, close); });
   w.finish();
@@ -99,7 +100,7 @@ __global__ void fillCandidatesCapped(ConstStateView s, PairListView l, std::size
     ref[i] = listReference(s, c, p);
     room = (l.start[g + 1] - l.start[g]) / kListGroup;
   }
-  ListWriter w{valid ? slots + listSlot(l, c, 0) : slots, std::uint32_t(room)};
+  ListWriter w{room ? slots + listSlot(l, c, 0) : nullptr, std::uint32_t(room)};
   const std::uint32_t n = listCandidates(warp, s, c, valid, nx, spec, entries, binStart, p,
                                          [&](std::uint32_t e, bool close) { w.put(e, close); });
   w.finish();

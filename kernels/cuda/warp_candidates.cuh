@@ -1,5 +1,6 @@
-// The pair list's candidates searched a warp at a time (gpu.list_build = "warp"; the default is "thread"
-// since 2026-12-24: measured no faster, see bench/race/README.md "Latest"): the
+// The pair list's candidates searched a warp at a time (gpu.list_build = "warp", the default again since
+// 2026-12-24's eighth session: its search 0.333 against 0.403 ms a step at 1.19M on an H100, see
+// bench/race/README.md "Latest"): the
 // 32 cells of a list group share one search. Their particles' bounding box queries the bins once;
 // each entry near the box is read once, its real cells' particles loaded by one lane each (the cells
 // of 32 / bx entries at once) and handed to every lane by shuffles, and each lane keeps those closer than the list's reach. The

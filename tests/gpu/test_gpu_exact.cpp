@@ -84,13 +84,17 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
   for (bool dsph : {false, true})
     for (const char* extent : {"grid.brick_extent=[10, 3, 4]", "grid.brick_extent=[0, 0, 0]"})
       // The pair list at the default skin; at a thin one, built every few steps (the CUDA build's
-      // one-pass fill into the last build's widths); and none (the search every step).
-      for (const std::string skin : {"", "grid.list_skin=0.003", "grid.list_skin=0"}) {
+      // one-pass fill into the last build's widths); and none (the search every step). The list in
+      // the search's order (the default) and with its close candidates first (ListWriter's moves).
+      for (const std::string skin : {"", "grid.list_skin=0.003", "grid.list_skin=0"})
+      for (const std::string order : {"", "grid.list_close_first=true"}) {
         const bool list = skin != "grid.list_skin=0";
+        if (!list && !order.empty()) continue;
         SCOPED_TRACE(std::string(dsph ? "DualSPHysics' dam break" : "the default dam break") + ", " + extent + ", " +
-                     (skin.empty() ? "the pair list (grid.list_skin, the default)" : skin));
+                     (skin.empty() ? "the pair list (grid.list_skin, the default)" : skin) + (order.empty() ? "" : ", " + order));
         std::vector<std::string> base = {extent};
         if (!skin.empty()) base.push_back(skin);
+        if (!order.empty()) base.push_back(order);
         Simulation cpu = gridSim("cpu", dsph, base);
         const HostState start = jittered(cpu);
         const Trace c = runSteps(cpu, start, N, kept);
