@@ -107,8 +107,9 @@ export NGRID_FAST_BUILD=$fake NGRID_REPRO_BUILD=$work/build-cuda-repro
 
 # The race with ngrid alone (NGRID, OUTDIR as bench/race/on_card.sh passes them): the files where
 # table.py reads them, the table last.
-NGRID=$fake/ngrid bash "$repo/bench/race/run_race.sh" "$work/race" --codes "grid uniform" --dps 0.0068 --steps 10 \
-  --budget 120 >"$work/race.log" 2>&1
+# A skin code and an order code too: table.py once dropped a code with a dot in it (gridl-0.05).
+NGRID=$fake/ngrid bash "$repo/bench/race/run_race.sh" "$work/race" --codes "grid uniform gridl-0.05 grido-close" --dps 0.0068 \
+  --steps 10 --budget 120 >"$work/race.log" 2>&1
 rc=$?
 [[ $rc == 0 ]] || fail "run_race.sh with a stand-in exits $rc: $(tail -20 "$work/race.log")"
 for f in grid_00068/summary.json uniform_00068/summary.json grid_00068/log summary.txt logs.tar.gz table.md; do
@@ -117,7 +118,12 @@ done
 grep -q 'uniform_00068/log' <<<"$(tar -tzf "$work/race/logs.tar.gz")" || fail "logs.tar.gz lacks the runs' logs"
 grep -q 'ngrid uniform at dp 0.0068: ok' "$work/race.log" || fail "the table lacks the comparator's run: $(cat "$work/race.log")"
 grep -q '100 particles (80 fluid, 20 boundary), 10 steps' "$work/race.log" || fail "the table lacks the run's summary line"
-[[ $(tail -1 "$work/race.log") == "  | 0.0068 | ngrid, comparator (cell list) |"* ]] ||
+grep -q '| 0.0068 | ngrid, comparator (cell list) |' "$work/race/table.md" || fail "the table lacks the comparator: $(cat "$work/race/table.md")"
+grep -q '| 0.0068 | ngrid, exact grid, pair list skin 0.05 |' "$work/race/table.md" ||
+  fail "the table lacks the skin code's row: $(cat "$work/race/table.md")"
+grep -q 'grid.list_close_first=true' "$work/race/grido-close_00068/args.log" ||
+  fail "grido-close did not pass grid.list_close_first=true: $(cat "$work/race/grido-close_00068/args.log")"
+[[ $(tail -1 "$work/race.log") == "  | 0.0068 | ngrid, exact grid, pair list with its close candidates first |"* ]] ||
   fail "the race table is not last: $(tail -3 "$work/race.log")"
 
 # A validation run longer than a call: the second call goes on from the first's checkpoint (and
