@@ -168,7 +168,9 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
 // beyond the support (the pair terms' own test, kernels/wcsph_math.hpp: they would add nothing). On the
 // card each skip is two dependent loads and a warp waits for its longest run of skips: an H200
 // measured the interaction 1.7x slower with it (0.785 against 0.461 ms a step at 326k, 2.47 against
-// 1.44 at 1.19M; bench/race/results/2026-12-24h_h200). On the CPU there is no warp to wait for.
+// 1.44 at 1.19M; bench/race/results/2026-12-24h_h200). On the CPU there is no warp to wait for: the
+// skip measured 1.6% faster there (2 threads, the default dam break, 400 steps: the interaction 4.70
+// against 4.78 ms a step, three runs each, 2026-12-24).
 template <bool SkipFar = true>
 NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairListView& l, std::size_t c,
                                     const SphParams& p, StepMaxima& m) {
