@@ -171,8 +171,7 @@ namespace {
 // A pair the counts count: closer than the support and not coincident (the pair terms' own test).
 bool withinSupport(const Vec4& pa, const Vec4& pb, const SphParams& p) {
   const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-  const float r2 = dx * dx + dy * dy + dz * dz;
-  return r2 < p.h2 && r2 >= kMinPairDistance2;
+  return withinPairTerms(dx * dx + dy * dy + dz * dz, p);
 }
 }  // namespace
 

@@ -191,7 +191,7 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
         pb = src.posp[e & kListCell];
         const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
         const float r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 < p.h2 && !(r2 < kMinPairDistance2)) {
+        if (withinPairTerms(r2, p)) {
           vb = src.veld[e & kListCell];
           return true;
         }

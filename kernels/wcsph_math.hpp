@@ -35,6 +35,9 @@ namespace ngrid {
 // Pairs closer than this are skipped (a particle and itself, or two that coincide).
 constexpr float kMinPairDistance2 = 1e-18f;
 
+// The pair terms' test of a separation: closer than the support and not coincident (a NaN fails it).
+NGRID_HD bool withinPairTerms(float r2, const SphParams& p) { return r2 < p.h2 && !(r2 < kMinPairDistance2); }
+
 // The pair terms' own test (WcsphAccumulator::addFluid, addBoundary): whether neighbour b counts for
 // particle a (a fluid particle with any real particle, a boundary particle with fluid), closer than
 // the support and not coincident. For the searches' tests and diagnostics.
@@ -42,8 +45,7 @@ NGRID_HD bool pairTermsCount(const Vec4& pa, std::uint32_t ida, const Vec4& pb, 
   if (isFiller(ida, p)) return false;
   if (isFluid(ida, p) ? isFiller(idb, p) : !isFluid(idb, p)) return false;
   const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-  const float r2 = dx * dx + dy * dy + dz * dz;
-  return r2 < p.h2 && !(r2 < kMinPairDistance2);
+  return withinPairTerms(dx * dx + dy * dy + dz * dz, p);
 }
 
 // The kernel's gradient as a factor of the separation: grad_a W_ab = fac (r_a - r_b). Both kernel
@@ -130,7 +132,7 @@ struct WcsphAccumulator {
                              const SphParams& p) {
     const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
     const float r2 = dx * dx + dy * dy + dz * dz;
-    if (!(r2 < p.h2) || r2 < kMinPairDistance2) return;
+    if (!withinPairTerms(r2, p)) return;
     // r and q once for the gradient and the cubic's tensile correction (the same operations as
     // kernelGradFactor and kernelValue, so the same bits).
     const float r = sqrtf(r2), q = r * p.invKh;
@@ -195,7 +197,7 @@ struct WcsphAccumulator {
   NGRID_HD void addBoundaryPair(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& vb, const SphParams& p) {
     const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
     const float r2 = dx * dx + dy * dy + dz * dz;
-    if (!(r2 < p.h2) || r2 < kMinPairDistance2) return;
+    if (!withinPairTerms(r2, p)) return;
     const float fac = kernelGradFactor(r2, p);
     const float fx = fac * dx, fy = fac * dy, fz = fac * dz;
     const float dvx = va.x - vb.x, dvy = va.y - vb.y, dvz = va.z - vb.z;
