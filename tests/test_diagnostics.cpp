@@ -102,18 +102,7 @@ TEST(Diagnostics, SummedWhereTheStateLivesEqualsTheFetchedStates) {
     const Diagnostics a = sim.diagnostics(), b = computeDiagnostics(sim.fetch(), sim.params(), &sc);
     EXPECT_GT(a.kinetic, 0.0) << neighbors << ": the fluid moves";
     EXPECT_GT(a.mass, 0.0);
-    EXPECT_EQ(a.mass, b.mass) << neighbors;
-    EXPECT_EQ(a.kinetic, b.kinetic) << neighbors;
-    EXPECT_EQ(a.potential, b.potential) << neighbors;
-    for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(a.momentum[k], b.momentum[k]) << neighbors;
-      EXPECT_EQ(a.maxPosition[k], b.maxPosition[k]) << neighbors;
-    }
-    EXPECT_EQ(a.densityMin, b.densityMin) << neighbors;
-    EXPECT_EQ(a.densityMax, b.densityMax) << neighbors;
-    EXPECT_EQ(a.densityMean, b.densityMean) << neighbors;
-    EXPECT_EQ(a.densityStd, b.densityStd) << neighbors;
-    EXPECT_EQ(a.escaped, b.escaped) << neighbors;
+    test::expectSameDiagnostics(a, b, 0.0, neighbors);
     EXPECT_LT(a.densityMin, a.densityMax) << neighbors;
   }
 }

@@ -508,22 +508,7 @@ TEST_F(GpuTest, DiagnosticsSummedOnTheCardEqualTheFetchedStates) {
     const Diagnostics a = sim.diagnostics(), again = sim.diagnostics();
     const Diagnostics b = computeDiagnostics(sim.fetch(), sim.params(), &sc);
     ASSERT_GT(b.kinetic, 0.0) << neighbors << ": the fluid moves";
-    auto near = [&](double x, double y, const char* what) {
-      EXPECT_NEAR(x, y, 1e-12 * std::max(1.0, std::fabs(y))) << neighbors << ": " << what;
-    };
-    near(a.mass, b.mass, "mass");
-    near(a.kinetic, b.kinetic, "kinetic energy");
-    near(a.potential, b.potential, "potential energy");
-    near(a.densityMean, b.densityMean, "mean density");
-    near(a.densityStd, b.densityStd, "density spread");
-    for (int k = 0; k < 3; ++k) {
-      near(a.momentum[k], b.momentum[k], "momentum");
-      EXPECT_EQ(a.maxPosition[k], b.maxPosition[k]) << neighbors;
-    }
-    EXPECT_EQ(a.densityMin, b.densityMin) << neighbors;
-    EXPECT_EQ(a.densityMax, b.densityMax) << neighbors;
-    EXPECT_EQ(a.escaped, b.escaped) << neighbors;
-    EXPECT_EQ(a.excluded, b.excluded) << neighbors;
+    test::expectSameDiagnostics(a, b, 1e-12, neighbors);
     EXPECT_EQ(again.kinetic, a.kinetic) << neighbors << ": the card's sums are the same at every call";
     EXPECT_EQ(again.potential, a.potential) << neighbors;
   }
