@@ -92,8 +92,13 @@ class NgridBackend {
   // builds nothing (but mDBC's search of the ghost nodes); load() and sortLines() drop it.
   virtual void buildPairList(int, int) { unsupported("the exact grid's pair list (grid.list_skin)"); }
   virtual bool pairListBuilt() const { return false; }
-  // The largest squared displacement (m^2) of a real particle of the listed cells since the build.
-  virtual float pairListDisplacement2() { unsupported("the exact grid's pair list (grid.list_skin)"); }
+  // With GridSearch::listInnerSkin > 0 the build also prunes the inner list, which the interaction
+  // then walks; prunePairList() prunes it anew from the list at the positions now (after the halo
+  // exchange: the neighbours' positions are read).
+  virtual void prunePairList() { unsupported("the exact grid's inner pair list (grid.list_inner_skin)"); }
+  // The largest squared displacements (m^2) of a real particle of the listed cells since the build
+  // and since the prune (0 without an inner list).
+  virtual ListDisplacement2 pairListDisplacement2() { unsupported("the exact grid's pair list (grid.list_skin)"); }
   virtual PairListStats pairListStats() const { return {}; }
   // Each listed cell's position at the build (the cells of buildPairList's layers).
   virtual std::vector<Vec4> pairListReference() { unsupported("the exact grid's pair list (grid.list_skin)"); }

@@ -56,14 +56,20 @@ class CpuNgrid final : public NgridBackend {
   void buildPairList(int k0, int k1) override {
     if (!exact() || !(search_.listSkin > 0)) throw std::logic_error("CPU backend: a pair list without grid.list_skin");
     cpu::buildPairList(a_.cview(), a_.dims, exact_, search_.list, k0, k1, p_, list_);
+    list_.innerSkin = search_.listInnerSkin;
     listBuilt_ = true;
+    if (list_.inner()) prunePairList();
+  }
+  void prunePairList() override {
+    if (!listBuilt_ || !list_.inner()) throw std::logic_error("CPU backend: a prune without an inner pair list");
+    cpu::prunePairList(a_.cview(), p_.h, p_, list_);
   }
   bool pairListBuilt() const override { return listBuilt_; }
-  float pairListDisplacement2() override {
+  ListDisplacement2 pairListDisplacement2() override {
     if (!listBuilt_) throw std::logic_error("CPU backend: the displacement of a pair list not built");
-    return cpu::listMaxDisplacement2(a_.cview(), list_, p_);
+    return cpu::listMaxDisplacements2(a_.cview(), list_, p_);
   }
-  PairListStats pairListStats() const override { return {list_.candidates, list_.bytes()}; }
+  PairListStats pairListStats() const override { return {list_.candidates, list_.bytes(), 0, list_.innerCandidates}; }
   std::vector<Vec4> pairListReference() override {
     if (!listBuilt_) throw std::logic_error("CPU backend: the reference of a pair list not built");
     return list_.ref;

@@ -81,11 +81,38 @@ StepMaxima listInteract(ConstStateView src, Vec4* res, GridDims g, const PairLis
 }
 
 float listMaxDisplacement2(ConstStateView s, const PairList& l, const SphParams& p) {
-  float worst = 0.0f;
-#pragma omp parallel for schedule(static) reduction(max : worst)
-  for (long long i = 0; i < (long long)l.cells; ++i)
-    worst = std::max(worst, listDisplacement2(s, l.first + std::size_t(i), l.ref[std::size_t(i)], p));
-  return worst;
+  return listMaxDisplacements2(s, l, p).outer;
+}
+
+void prunePairList(ConstStateView s, float support, const SphParams& p, PairList& l) {
+  if (!l.inner()) throw std::logic_error("pair list: a prune without an inner skin");
+  const float reach2 = innerReach2(support, l.innerSkin);
+  l.innerCount.assign(l.cells, 0);
+  l.innerSlots.resize(l.slots.size());
+  l.innerRef.resize(l.cells);
+  const PairListView outer = l.outerView();
+  long long total = 0;
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : total)
+  for (long long i = 0; i < (long long)l.cells; ++i) {
+    const std::size_t c = l.first + std::size_t(i);
+    l.innerRef[std::size_t(i)] = listReference(s, c, p);
+    const std::uint32_t m = pruneCandidates(s, outer, l.innerSlots.data(), c, reach2);
+    l.innerCount[std::size_t(i)] = m;
+    total += m;
+  }
+  l.innerCandidates = total;
+}
+
+ListDisplacement2 listMaxDisplacements2(ConstStateView s, const PairList& l, const SphParams& p) {
+  float outer = 0.0f, inner = 0.0f;
+  const bool in = l.inner();
+#pragma omp parallel for schedule(static) reduction(max : outer, inner)
+  for (long long i = 0; i < (long long)l.cells; ++i) {
+    const std::size_t c = l.first + std::size_t(i);
+    outer = std::max(outer, listDisplacement2(s, c, l.ref[std::size_t(i)], p));
+    if (in) inner = std::max(inner, listDisplacement2(s, c, l.innerRef[std::size_t(i)], p));
+  }
+  return {outer, inner};
 }
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> listPairs(ConstStateView src, const PairList& l,

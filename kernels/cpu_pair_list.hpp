@@ -18,10 +18,23 @@ struct PairList {
   std::vector<std::uint32_t> slots;  // the candidates (groups of 32 lists, interleaved)
   std::vector<Vec4> ref;             // per cell: its position at the build
   long long candidates = 0;          // listed candidates of the last build
-  PairListView view() const { return {first, start.data(), count.data(), slots.data()}; }
+  // The inner list (innerSkin > 0, pruneCandidates): per cell its count, its candidates in the outer
+  // list's slots, its position at the prune.
+  float innerSkin = 0;
+  std::vector<std::uint32_t> innerCount, innerSlots;
+  std::vector<Vec4> innerRef;
+  long long innerCandidates = 0;  // of the last prune
+  bool inner() const { return innerSkin > 0; }
+  PairListView outerView() const { return {first, start.data(), count.data(), slots.data()}; }
+  // What the interaction walks: the inner list where there is one, else the list.
+  PairListView view() const {
+    return inner() ? PairListView{first, start.data(), innerCount.data(), innerSlots.data()} : outerView();
+  }
   std::size_t bytes() const {
-    return start.capacity() * sizeof(std::uint64_t) + (count.capacity() + slots.capacity()) * sizeof(std::uint32_t) +
-           ref.capacity() * sizeof(Vec4);
+    return start.capacity() * sizeof(std::uint64_t) +
+           (count.capacity() + slots.capacity() + innerCount.capacity() + innerSlots.capacity()) *
+               sizeof(std::uint32_t) +
+           (ref.capacity() + innerRef.capacity()) * sizeof(Vec4);
   }
 };
 
@@ -33,6 +46,10 @@ StepMaxima listInteract(ConstStateView src, Vec4* res, GridDims g, const PairLis
                         const SphParams& p);
 // The largest squared displacement of a real particle of the list's cells since its build.
 float listMaxDisplacement2(ConstStateView s, const PairList& l, const SphParams& p);
+// The inner list (l.innerSkin > 0) from the outer at the positions now, support: the pairs' cutoff.
+void prunePairList(ConstStateView s, float support, const SphParams& p, PairList& l);
+// The largest squared displacements since the build and since the prune (0 without an inner list).
+ListDisplacement2 listMaxDisplacements2(ConstStateView s, const PairList& l, const SphParams& p);
 // The pairs (id of a, id of b) the interaction over the list evaluates now: its candidates kept by
 // the pair terms' own test. For the tests, which compare them with a brute-force search.
 std::vector<std::pair<std::uint32_t, std::uint32_t>> listPairs(ConstStateView src, const PairList& l,

@@ -46,6 +46,9 @@ struct GridSearch {
   // step; kernels/pair_list.hpp), and the search's bins queried with the list's reach.
   float listSkin = 0;
   ExactSearchSpec list;
+  // The inner list's skin (grid.list_inner_skin; 0: none, the outer list walked): pruned from the
+  // list whenever a particle has moved half of it (kernels/pair_list.hpp pruneCandidates).
+  float listInnerSkin = 0;
 };
 
 inline GridSearch stencilSearch(const std::vector<CellOffset>& st) {

@@ -61,6 +61,7 @@ struct PairListStats {
   long long candidates = 0;
   std::size_t bytes = 0;
   long long relocations = 0;  // one-pass builds (CUDA) that moved overflowing groups and filled them again
+  long long innerCandidates = 0;  // the inner list's, at its last prune (0 without one)
 };
 
 // Whether a list built with skin `skin` (a fraction of the support) still holds every pair within
@@ -171,13 +172,15 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
 // 1.44 at 1.19M; bench/race/results/2026-12-24h_h200). On the CPU there is no warp to wait for: the
 // skip measured 1.6% faster there (2 threads, the default dam break, 400 steps: the interaction 4.70
 // against 4.78 ms a step, three runs each, 2026-12-24).
-template <bool SkipFar = true>
+// Unroll: the prefetch walk's loop unrolled by that on the card (gpu.list_walk "prefetch": 2, "rolled": 1).
+template <bool SkipFar = true, int Unroll = 2>
 NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairListView& l, std::size_t c,
                                     const SphParams& p, StepMaxima& m) {
   const Vec4 pa = src.posp[c], va = src.veld[c];
   const std::uint32_t id = src.id[c];
   const bool aFluid = isFluid(id, p);
   WcsphAccumulator acc;
+  if (aFluid) acc.prime(pa, va, p);  // the cubic's tensile term of a: the same value, no test a pair
   const std::uint32_t n = l.count[c - l.first];
   const std::uint32_t* slot = n ? l.cells + listSlot(l, c, 0) : nullptr;
   if (SkipFar) {
@@ -210,6 +213,9 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
       pb = src.posp[e & kListCell];
       vb = src.veld[e & kListCell];
     }
+    // Unrolled by two on the card, so that this and the next neighbour's registers swap roles
+    // instead of being copied at every candidate.
+    NGRID_DEVICE_UNROLL(Unroll)
     for (std::uint32_t k = 0; k < n; ++k) {
       const std::uint32_t ek = e;
       const Vec4 pk = pb, vk = vb;
@@ -225,6 +231,45 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
   }
   res[c] = finishInteraction(acc, va, id, p, m);
 }
+
+// The inner list (grid.list_inner_skin, GROMACS' dynamic pruning: Pall et al. 2020, J. Chem. Phys.
+// 153, 134110, rlist outer and inner): each cell's listed candidates closer than the support times
+// (1 + inner skin) now, written in the list's order into the same slots of a second array (the
+// outer's group starts, its own counts), walked instead of the outer list. The same argument as the
+// outer's keeps it exact: while every particle has moved less than inner skin * support / 2 since the
+// prune, and the outer list holds, the inner list holds every pair within the support. So a prune
+// costs a pass over the outer list's positions, not a search, and the walk follows the pairs within
+// about the support instead of the outer skin's candidates. Only the pairs within the support and
+// their order decide the sums, and the inner list keeps both, so a walk of either list gives the
+// same bits. Returns the inner count of cell c; reach2: (support (1 + inner skin))^2.
+NGRID_HD std::uint32_t pruneCandidates(ConstStateView s, const PairListView& outer, std::uint32_t* innerSlots,
+                                       std::size_t c, float reach2) {
+  const std::uint32_t n = outer.count[c - outer.first];
+  if (!n) return 0;
+  const std::uint64_t s0 = listSlot(outer, c, 0);
+  const std::uint32_t* from = outer.cells + s0;
+  std::uint32_t* to = innerSlots + s0;
+  const Vec4 pa = s.posp[c];
+  std::uint32_t m = 0;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t e = from[std::size_t(kListGroup) * k];
+    const Vec4 pb = s.posp[e & kListCell];
+    const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+    if (dx * dx + dy * dy + dz * dz < reach2) to[std::size_t(kListGroup) * m++] = e;
+  }
+  return m;
+}
+
+// The inner list's reach squared, the same float on both backends.
+inline float innerReach2(float support, float innerSkin) {
+  const float r = support * (1.0f + innerSkin);
+  return r * r;
+}
+
+// The displacements that decide the lists' fates (squared, m^2; inner 0 without an inner list).
+struct ListDisplacement2 {
+  float outer = 0, inner = 0;
+};
 
 // A cell's reference: its position at the build, and in its fourth slot whether it held a particle
 // in the run then (1) or not (0: a filler, a void cell, an excluded particle): heldAtBuild.

@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -246,12 +247,20 @@ void NgridSolver::buildSearch() {
   if (rebuildList_) {
     b_->buildPairList(halo_->ownBegin(), halo_->ownEnd());
     rebuildList_ = false;
+    pruneList_ = false;  // the build prunes the inner list itself
     expiryKnown_ = false;
     ++list_.builds;
     const PairListStats st = b_->pairListStats();
     list_.candidates = st.candidates;
     list_.bytes = st.bytes;
     list_.relocations = st.relocations;
+    list_.innerCandidates = st.innerCandidates;
+  } else if (pruneList_) {
+    b_->prunePairList();
+    pruneList_ = false;
+    expiryKnown_ = false;
+    ++list_.prunes;
+    list_.innerCandidates = b_->pairListStats().innerCandidates;
   }
   b_->stageEnd(kSearch);
   b_->stageBegin(kDensity);
@@ -307,9 +316,12 @@ float NgridSolver::haloSupport() const {
 bool NgridSolver::searchRenews() {
   if (!pairListOn() || !b_->pairListBuilt()) return true;
   if (!expiryKnown_) {
-    const double d2 = maxOverRanks(comm_, double(b_->pairListDisplacement2()));
-    listExpired_ = !pairListHolds(float(d2), support_, search_.listSkin);
+    const ListDisplacement2 mine = b_->pairListDisplacement2();
+    const std::array<float, 2> all = maxOverRanks(comm_, std::array<float, 2>{mine.outer, mine.inner});
+    const double d2 = all[0];
+    listExpired_ = !pairListHolds(all[0], support_, search_.listSkin);
     if (!listExpired_) list_.largestDisplacement = std::max(list_.largestDisplacement, std::sqrt(d2));
+    pruneDue_ = !listExpired_ && innerListOn() && !pairListHolds(all[1], support_, search_.listInnerSkin);
     expiryKnown_ = true;
   }
   return listExpired_;
@@ -345,6 +357,7 @@ StepMaxima NgridSolver::interact() {
     ensureHaloDepth();
   }
   rebuildList_ = renew && pairListOn();
+  pruneList_ = !renew && pruneDue_;
   if (pairListOn()) ++list_.interactions;
   b_->stageBegin(kDensity);
   gatherWithHalo(Buffer::A, HaloFields::All, [&](int k0, int k1) { b_->interact(k0, k1); }, haloA_, true);

@@ -31,6 +31,8 @@ struct PairListCounters {
   std::size_t bytes = 0;           // the list's (this rank)
   long long relocations = 0;       // one-pass builds (CUDA) that moved overflowing groups (this rank)
   double largestDisplacement = 0;  // m: the most a particle moved while a list was walked (over ranks)
+  long long prunes = 0;            // the inner list pruned anew from a list that still held
+  long long innerCandidates = 0;   // the inner list's at its last prune (this rank)
 };
 
 struct SlabCounters {
@@ -90,6 +92,9 @@ class NgridSolver final : public Solver {
   bool pairListOn() const { return search_.kind == NeighbourSearch::Grid && search_.listSkin > 0; }
   // Whether the next interaction will sort and search anew (always without a list); collective.
   bool searchRenews();
+  // Whether the next interaction walks the list as it stands: neither built nor pruned anew; collective.
+  bool listStands() { return !searchRenews() && !pruneDue_; }
+  bool innerListOn() const { return pairListOn() && search_.listInnerSkin > 0; }
   PairListCounters pairListCounters() const;
   // Diagnostics: the pairs the next interaction evaluates over the list, if it does not renew it.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> listedPairs() { return b_->listedPairs(); }
@@ -136,6 +141,8 @@ class NgridSolver final : public Solver {
   bool rebuildList_ = false;      // this interaction builds the pair list (after the halo exchange)
   bool expiryKnown_ = false;      // listExpired_ holds for the state as it is
   bool listExpired_ = true;
+  bool pruneDue_ = false;         // the inner list fails its rule while the list holds (expiryKnown_)
+  bool pruneList_ = false;        // this interaction prunes the inner list (after the halo exchange)
   PairListCounters list_;
   int haloDeepenings_ = 0;
   std::unique_ptr<NgridBackend> b_;

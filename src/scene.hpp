@@ -90,6 +90,9 @@ struct Scene {
   Vec3d brickExtent{10.0, 3.0, 4.0}; // spacings: a brick's box wider than this on an axis is split into its cells
   double listSkin = 0.1;             // WCSPH: the pair list's skin, a fraction of the support (0: search every step)
   bool listCloseFirst = false;       // true: the list's candidates within the support first (measured slower); false: the search's order
+  // WCSPH: the inner list's skin (kernels/pair_list.hpp pruneCandidates), a fraction of the support;
+  // 0, or not under listSkin: none, the list itself walked
+  double listInnerSkin = 0.03;
 
   // run
   double endTime = 1.0;      // s
@@ -106,7 +109,7 @@ struct Scene {
   // odd-even transposition tried before the bitonic network in the line sorts (README "Scene keys").
   GpuGather gpuGather = GpuGather::Tiled;  // tiled | tiled1 | tiled4 | direct
   ExactKernel exactKernel = ExactKernel::Queued;  // queued | flat (EXPERIMENTAL)
-  ListWalk listWalk = ListWalk::Prefetch;         // prefetch | fused | plain
+  ListWalk listWalk = ListWalk::Prefetch;         // prefetch | rolled | fused | plain
   ListBuild listBuild = ListBuild::Warp;          // warp | thread
   double listRoom = 0.125;                        // the CUDA list build's room to spare (0: none)
   int gpuSortRounds = 4;

@@ -402,6 +402,10 @@ void readGrid(Reader& r, Scene& s) {
     fail(origin, "grid.list_skin must be in [0, 1] (a fraction of the support; 0: no pair list), got " +
                      std::to_string(s.listSkin));
   s.listCloseFirst = r.boolean("grid.list_close_first", s.listCloseFirst);
+  s.listInnerSkin = r.number("grid.list_inner_skin", s.listInnerSkin);
+  if (!(s.listInnerSkin >= 0 && s.listInnerSkin <= 1))
+    fail(origin, "grid.list_inner_skin must be in [0, 1] (a fraction of the support; 0: no inner list), got " +
+                     std::to_string(s.listInnerSkin));
 }
 
 void readRun(Reader& r, Scene& s) {

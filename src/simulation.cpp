@@ -108,6 +108,9 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
       gridSearch_.listSkin = float(scene_.listSkin);
       gridSearch_.list = exactSearchFor(scene_, params_, margin, 1.0 + scene_.listSkin);
       gridSearch_.list.closeFirst = scene_.listCloseFirst;
+      // An inner list only where it is thinner than the list (else the list itself is walked).
+      if (scene_.listInnerSkin > 0 && scene_.listInnerSkin < scene_.listSkin)
+        gridSearch_.listInnerSkin = float(scene_.listInnerSkin);
     }
   }
   // mDBC's ghost nodes, by boundary id (one rank: the check above).

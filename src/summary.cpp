@@ -163,6 +163,21 @@ nlohmann::json searchJson(Simulation& sim) {
                       {"note", "the exact grid's buffered pair list (grid.list_skin): built after a sort with every "
                                "candidate closer than the support times (1 + skin), rebuilt before any particle has "
                                "moved half the skin since; candidates at the last build"}};
+    const double innerSkin = sim.gridSearch().listInnerSkin;
+    if (innerSkin > 0) {
+      const double inner = sumOverRanks(sim.comm(), double(l.innerCandidates));
+      j["pair_list"]["inner"] = {
+          {"skin", innerSkin},
+          {"reach_m", support * (1.0 + innerSkin)},
+          {"prunes", l.prunes},
+          {"interactions_per_prune", double(l.interactions) / double(l.builds + l.prunes ? l.builds + l.prunes : 1)},
+          {"candidates_per_particle", inner / n},
+          {"note", "the inner list walked instead (grid.list_inner_skin): the list's candidates closer than the "
+                   "support times (1 + inner skin), pruned from it at every build and whenever a particle has "
+                   "moved half the inner skin since (prunes: those between builds); candidates at the last prune"}};
+    } else {
+      j["pair_list"]["inner"] = {{"skin", 0.0}, {"note", "no inner list: the list itself walked (grid.list_inner_skin)"}};
+    }
   }
   if (!sim.comm().root()) return j;
   // What the search costs on the final state, counted on the host (the same build as the step's).

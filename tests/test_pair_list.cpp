@@ -56,7 +56,8 @@ struct Walked {
 };
 
 // Runs the scene on the exact grid with its pair list; after every step at which the next
-// interaction will walk the list as it stands, its pairs must be the brute force's.
+// interaction will walk the list as it stands (neither built nor pruned anew: the inner list where
+// there is one, grid.list_inner_skin), its pairs must be the brute force's.
 Walked checkEveryStep(const std::string& toml, int steps, const std::vector<std::string>& sets = {}) {
   const Scene sc = parseScene(toml, "<pair list test>", sets);
   SimulationOptions opt;
@@ -69,7 +70,7 @@ Walked checkEveryStep(const std::string& toml, int steps, const std::vector<std:
   if (!solver) return r;
   for (int n = 1; n <= steps; ++n) {
     sim.advance();
-    if (solver->searchRenews()) continue;
+    if (!solver->listStands()) continue;
     ++r.walked;
     Pairs listed = solver->listedPairs();
     std::sort(listed.begin(), listed.end());
@@ -92,7 +93,8 @@ TEST(PairList, OneLayerWallBetweenFluidAndVoid) {
   EXPECT_GE(r.counters.builds, 1);
 }
 
-// A block thrown at a wall at 4 m/s: the list is built anew every few steps, and holds every pair.
+// A block thrown at a wall at 4 m/s: the list is built anew every few steps, the inner list pruned
+// between, and the inner list walked holds every pair.
 TEST(PairList, Splash) {
   const Walked r = checkEveryStep(tank("[[fluid]]\nmin = [0.12, 0.0, 0.06]\nmax = [0.24, 0.12, 0.15]\n"
                                        "velocity = [4.0, 0.0, 2.0]\n"),
@@ -101,6 +103,18 @@ TEST(PairList, Splash) {
   EXPECT_GE(r.counters.builds, 5);
   EXPECT_GT(r.counters.largestDisplacement, 0.5 * r.allowed);  // lists lived until near their rule
   EXPECT_LE(r.counters.largestDisplacement, r.allowed);
+  EXPECT_GE(r.counters.prunes, r.counters.builds);  // the inner skin a third of the list's
+  EXPECT_GT(r.counters.innerCandidates, 0);
+}
+
+// The same splash walking the list itself (no inner list): every pair at every step too.
+TEST(PairList, SplashWithoutAnInnerList) {
+  const Walked r = checkEveryStep(tank("[[fluid]]\nmin = [0.12, 0.0, 0.06]\nmax = [0.24, 0.12, 0.15]\n"
+                                       "velocity = [4.0, 0.0, 2.0]\n"),
+                                  60, {"grid.list_inner_skin=0"});
+  EXPECT_GT(r.walked, 10);
+  EXPECT_GE(r.counters.builds, 5);
+  EXPECT_EQ(r.counters.prunes, 0);
 }
 
 // A jet through a gap of two spacings between two solid blocks, with a wide skin.
@@ -110,7 +124,8 @@ TEST(PairList, JetThroughANarrowGapWithAWideSkin) {
                                        "[[solid]]\nmin = [0.1, 0.0, 0.0]\nmax = [0.13, 0.045, 0.25]\n"
                                        "[[solid]]\nmin = [0.1, 0.075, 0.0]\nmax = [0.13, 0.12, 0.25]\n"),
                                   60, {"grid.list_skin=0.4"});
-  EXPECT_GT(r.walked, 30);
+  EXPECT_GT(r.walked, 20);
+  EXPECT_GE(r.counters.prunes, 1);
   EXPECT_GE(r.counters.builds, 2);
 }
 
@@ -154,6 +169,90 @@ TEST(PairList, AListKeptPastItsRuleMissesPairs) {
   EXPECT_TRUE(std::binary_search(brute.begin(), brute.end(), ab));
   EXPECT_FALSE(std::binary_search(stale.begin(), stale.end(), ab));
   EXPECT_FALSE(stale == brute);
+}
+
+// The inner list's rule is what keeps it exact: pruned, then a particle moved more than half the inner
+// skin toward one beyond the inner reach (but within the list's): the inner list misses that pair,
+// the list still holds it, and the inner rule (not the list's) says to prune anew. After the prune
+// the inner list holds every pair again.
+TEST(PairList, AnInnerListKeptPastItsRuleMissesPairs) {
+  FreshList f;
+  const Simulation& sim = f.sim;
+  HostState& s = f.s;
+  cpu::PairList& l = f.l;
+  const SphParams& p = sim.params();
+  const float skin = sim.gridSearch().listSkin, innerSkin = sim.gridSearch().listInnerSkin;
+  ASSERT_GT(innerSkin, 0.0f);
+  ASSERT_LT(innerSkin, skin);
+  l.innerSkin = innerSkin;
+  cpu::prunePairList(s.cview(), p.h, p, l);
+  EXPECT_GT(l.innerCandidates, 0);
+  EXPECT_LT(l.innerCandidates, l.candidates);  // the prune took some out
+  Pairs fresh = cpu::listPairs(s.cview(), l, p);
+  std::sort(fresh.begin(), fresh.end());
+  ASSERT_TRUE(fresh == brutePairs(s, p));
+  // Two fluid particles between the inner reach and the list's: a moves toward b into the support.
+  const float inner = p.h * (1.0f + innerSkin), reach = p.h * (1.0f + skin);
+  std::size_t a = s.size(), b = s.size();
+  for (std::size_t i = 0; i < s.size() && a == s.size(); ++i)
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      if (!isFluid(s.id[i], p) || !isFluid(s.id[j], p)) continue;
+      const float dx = s.posp[j].x - s.posp[i].x, dy = s.posp[j].y - s.posp[i].y, dz = s.posp[j].z - s.posp[i].z;
+      const float r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (r > inner * 1.003f && r < inner * 1.025f) {
+        a = i;
+        b = j;
+        break;
+      }
+    }
+  ASSERT_LT(a, s.size()) << "no pair just beyond the inner reach";
+  // Both move toward each other into the support, each by less than half the list's skin.
+  const Vec4 pa = s.posp[a], pb = s.posp[b];
+  const float dx = pb.x - pa.x, dy = pb.y - pa.y, dz = pb.z - pa.z, r = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const float move = 0.5f * (r - 0.995f * p.h) / r;
+  s.posp[a] = {pa.x + move * dx, pa.y + move * dy, pa.z + move * dz, pa.w};
+  s.posp[b] = {pb.x - move * dx, pb.y - move * dy, pb.z - move * dz, pb.w};
+  const ListDisplacement2 d = cpu::listMaxDisplacements2(s.cview(), l, p);
+  EXPECT_TRUE(pairListHolds(d.outer, p.h, skin));
+  EXPECT_FALSE(pairListHolds(d.inner, p.h, innerSkin));
+  const Pairs brute = brutePairs(s, p);
+  const std::pair<std::uint32_t, std::uint32_t> ab{s.id[a], s.id[b]};
+  ASSERT_TRUE(std::binary_search(brute.begin(), brute.end(), ab));
+  Pairs stale = cpu::listPairs(s.cview(), l, p);
+  std::sort(stale.begin(), stale.end());
+  EXPECT_FALSE(std::binary_search(stale.begin(), stale.end(), ab));
+  cpu::PairList outerOnly = l;
+  outerOnly.innerSkin = 0;
+  Pairs outer = cpu::listPairs(s.cview(), outerOnly, p);
+  std::sort(outer.begin(), outer.end());
+  EXPECT_TRUE(outer == brute);
+  cpu::prunePairList(s.cview(), p.h, p, l);
+  Pairs pruned = cpu::listPairs(s.cview(), l, p);
+  std::sort(pruned.begin(), pruned.end());
+  EXPECT_TRUE(pruned == brute);
+  EXPECT_EQ(cpu::listMaxDisplacements2(s.cview(), l, p).inner, 0.0f);
+}
+
+// Walking the inner list gives the state of walking the list itself bit for bit: it keeps every
+// pair within the support in the list's order, and only those add to the sums. The splash prunes it
+// between builds; the list's rule, not the inner's, decides when the grid is sorted.
+TEST(PairList, TheInnerListGivesTheListsStateBitForBit) {
+  const std::string toml = tank("[[fluid]]\nmin = [0.12, 0.0, 0.06]\nmax = [0.24, 0.12, 0.15]\nvelocity = [4.0, 0.0, 2.0]\n");
+  SimulationOptions opt;
+  opt.backend = "cpu";
+  Simulation inner(parseScene(toml, "<inner>", {"grid.list_inner_skin=0.03"}), opt);
+  Simulation outer(parseScene(toml, "<outer>", {"grid.list_inner_skin=0"}), opt);
+  ASSERT_TRUE(inner.ngridSolver()->innerListOn());
+  ASSERT_FALSE(outer.ngridSolver()->innerListOn());
+  for (int n = 0; n < 60; ++n) {
+    inner.advance();
+    outer.advance();
+  }
+  const PairListCounters ci = inner.ngridSolver()->pairListCounters(), co = outer.ngridSolver()->pairListCounters();
+  EXPECT_EQ(ci.builds, co.builds);
+  EXPECT_GE(ci.prunes, 5);
+  EXPECT_LT(ci.innerCandidates, ci.candidates);
+  EXPECT_TRUE(test::sameState(inner.fetch(), outer.fetch()));
 }
 
 // A particle excluded since the build (physics.density_out_min / _max) makes the list fail its rule,

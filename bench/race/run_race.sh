@@ -24,7 +24,7 @@ source "$root/bench/race/search_codes.sh"
 
 # grid-X: the exact grid with gpu.gather = X (grid-direct a thread per cell, grid-tiled4 warps of a row,
 # grid-tiled1 row warps with queues of 16 and 32; grid: warps of 8 cells of 4 rows).
-CODES_KNOWN="dsph grid grid-direct grid-tiled1 grid-tiled4 gridk-queued gridk-flat gridw-fused gridw-prefetch gridw-plain stencil uniform"
+CODES_KNOWN="dsph grid grid-direct grid-tiled1 grid-tiled4 gridk-queued gridk-flat gridw-fused gridw-prefetch gridw-rolled gridw-plain stencil uniform"
 usage() {
   cat <<EOF
 usage: bench/race/run_race.sh [OUTDIR] [options]
@@ -35,7 +35,8 @@ usage: bench/race/run_race.sh [OUTDIR] [options]
                       grid with gpu.gather = X, gridk-X with gpu.exact_kernel = X,
                       gridl-X with grid.list_skin = X (any skin), gridw-X with
                       gpu.list_walk = X, gridb-warp / gridb-thread with gpu.list_build,
-                      grido-search / grido-close with grid.list_close_first false / true)
+                      grido-search / grido-close with grid.list_close_first false / true,
+                      gridi-X with grid.list_inner_skin = X)
   --codes-fine "..."  the codes at dp < 0.004 (default: --codes)
   --dsph-opts "OPTS"  DualSPHysics' options (default "-cellmode:h", its fastest)
 EOF
@@ -74,8 +75,8 @@ for dp in $dps; do
 done
 [[ -n $codesFine ]] || codesFine=$codes
 for code in $codes $codesFine; do
-  [[ " $CODES_KNOWN " == *" $code "* || $code =~ ^gridl-[0-9]+(\.[0-9]+)?$ || $code =~ ^gridb-(warp|thread)$ || $code =~ ^grido-(search|close)$ ]] ||
-    card_usage_error "--codes: unknown code '$code' (of $CODES_KNOWN, gridl-SKIN, gridb-warp, gridb-thread, grido-search, grido-close)"
+  [[ " $CODES_KNOWN " == *" $code "* || $code =~ ^grid[li]-[0-9]+(\.[0-9]+)?$ || $code =~ ^gridb-(warp|thread)$ || $code =~ ^grido-(search|close)$ ]] ||
+    card_usage_error "--codes: unknown code '$code' (of $CODES_KNOWN, gridl-SKIN, gridi-SKIN, gridb-warp, gridb-thread, grido-search, grido-close)"
 done
 if [[ -n $outdir ]]; then
   [[ $CARD_DRY == 1 ]] || { mkdir -p "$outdir" && outdir=$(cd "$outdir" && pwd); } || exit 3

@@ -3,8 +3,9 @@
 # searchArgs CODE sets the array SEARCH_ARGS: grid, stencil, uniform: --neighbors CODE; grid-X: the
 # exact grid with gpu.gather = X; gridk-X: the exact grid with gpu.exact_kernel = X (queued, flat);
 # gridl-X: the exact grid with grid.list_skin = X (0: no pair list, the search every step);
-# gridw-X: the exact grid with gpu.list_walk = X (fused, prefetch, plain); gridb-X: with gpu.list_build = X (warp, thread);
-# grido-search / grido-close: the list in the search's order (the default) / its close candidates first.
+# gridw-X: the exact grid with gpu.list_walk = X (prefetch, rolled, fused, plain); gridb-X: with gpu.list_build = X (warp, thread);
+# grido-search / grido-close: the list in the search's order (the default) / its close candidates first;
+# gridi-X: the exact grid with grid.list_inner_skin = X (0: no inner list, the list itself walked).
 searchArgs() {
   SEARCH_ARGS=(--neighbors "${1%%-*}")
   case $1 in
@@ -13,6 +14,7 @@ searchArgs() {
     gridl-*) SEARCH_ARGS=(--neighbors grid --set "grid.list_skin=${1#gridl-}") ;;
     gridw-*) SEARCH_ARGS=(--neighbors grid --set "gpu.list_walk=\"${1#gridw-}\"") ;;
     gridb-*) SEARCH_ARGS=(--neighbors grid --set "gpu.list_build=\"${1#gridb-}\"") ;;
+    gridi-*) SEARCH_ARGS=(--neighbors grid --set "grid.list_inner_skin=${1#gridi-}") ;;
     grido-search) SEARCH_ARGS=(--neighbors grid --set "grid.list_close_first=false") ;;
     grido-close) SEARCH_ARGS=(--neighbors grid --set "grid.list_close_first=true") ;;
   esac

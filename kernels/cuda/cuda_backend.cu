@@ -260,7 +260,8 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   std::string device() const override {
     std::string what = exactOn_ ? exact_.describe() : gather_.describe();
     if (exactOn_ && search_.listSkin > 0)
-      what = "exact grid, pair list (skin " + std::to_string(search_.listSkin).substr(0, 4) + "), built a " +
+      what = "exact grid, pair list (skin " + std::to_string(search_.listSkin).substr(0, 4) +
+             (search_.listInnerSkin > 0 ? ", inner " + std::to_string(search_.listInnerSkin).substr(0, 4) : "") + "), built a " +
              list_.buildKind() + " at a time, walked a thread per cell, " + list_.walk() + " walk";
     return dev_.describe(("ngrid: " + what).c_str());
   }
@@ -287,10 +288,17 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     checkLayers("buildPairList", k0, k1);
     list_.build(constView(stateA()), dims_, exact_.sortedEntries(), exact_.binStarts(), search_.list, k0, k1, p_,
                 stream_.get());
+    list_.setInner(search_.listInnerSkin, p_.h);
     listBuilt_ = true;
+    if (list_.inner()) list_.prune(constView(stateA()), p_, stream_.get());
+  }
+  void prunePairList() override {
+    if (!listBuilt_ || !list_.inner()) throw std::logic_error("CUDA backend: a prune without an inner pair list");
+    DeviceScope on(dev_.index);
+    list_.prune(constView(stateA()), p_, stream_.get());
   }
   bool pairListBuilt() const override { return listBuilt_; }
-  float pairListDisplacement2() override {
+  ListDisplacement2 pairListDisplacement2() override {
     if (!listBuilt_) throw std::logic_error("CUDA backend: the displacement of a pair list not built");
     DeviceScope on(dev_.index);
     return list_.displacement2(constView(stateA()), p_, stream_.get());

@@ -159,7 +159,7 @@ __global__ void interactListedPlain(ConstStateView src, Vec4* res, PairListView 
 // compile time where Kernel, Viscosity and Diffusion are not -1 (the scene's choices written into a
 // local copy of the parameters, so that the compiler drops the branches on them; the same
 // arithmetic, so the same bits).
-template <int Kernel, int Viscosity, int Diffusion, bool SkipFar>
+template <int Kernel, int Viscosity, int Diffusion, bool SkipFar, int Unroll>
 __global__ void __launch_bounds__(kThreads) interactListedFused(ConstStateView src, Vec4* res, PairListView l,
                                                                  std::size_t c0, std::size_t c1, SphParams p0,
                                                                  unsigned* maxima) {
@@ -170,7 +170,7 @@ __global__ void __launch_bounds__(kThreads) interactListedFused(ConstStateView s
   if (Diffusion >= 0) p.diffusionTerm = Diffusion;
   const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   StepMaxima m;
-  if (c < c1) listedInteractionCell<SkipFar>(src, res, l, c, p, m);
+  if (c < c1) listedInteractionCell<SkipFar, Unroll>(src, res, l, c, p, m);
   blockMaxima(m, scratch, maxima);
 }
 
@@ -179,24 +179,47 @@ using ListedKernel = void (*)(ConstStateView, Vec4*, PairListView, std::size_t, 
 // The fused walk for the scene's pair terms: the DualSPHysics dam break's and the default's options
 // compiled in, any other combination with the options read at run time; skipFar: neighbours beyond
 // the support passed over first (gpu.list_walk = "fused"), or not ("prefetch").
-template <bool SkipFar>
+template <bool SkipFar, int Unroll = 2>
 ListedKernel fusedFor(const SphParams& p) {
   if (p.viscosityModel == kViscosityArtificial && p.diffusionTerm == kDiffusionFourtakas) {
     if (p.kernel == kKernelCubic)
-      return interactListedFused<kKernelCubic, kViscosityArtificial, kDiffusionFourtakas, SkipFar>;
+      return interactListedFused<kKernelCubic, kViscosityArtificial, kDiffusionFourtakas, SkipFar, Unroll>;
     if (p.kernel == kKernelWendland)
-      return interactListedFused<kKernelWendland, kViscosityArtificial, kDiffusionFourtakas, SkipFar>;
+      return interactListedFused<kKernelWendland, kViscosityArtificial, kDiffusionFourtakas, SkipFar, Unroll>;
   }
-  return interactListedFused<-1, -1, -1, SkipFar>;
+  return interactListedFused<-1, -1, -1, SkipFar, Unroll>;
 }
 
-__global__ void maxDisplacement(ConstStateView s, std::size_t first, std::size_t cells, const Vec4* ref, SphParams p,
-                                unsigned* worst) {
+// worst[0]: since the build (ref), worst[1]: since the prune (innerRef, where not null).
+__global__ void maxDisplacement(ConstStateView s, std::size_t first, std::size_t cells, const Vec4* ref,
+                                const Vec4* innerRef, SphParams p, unsigned* worst) {
   const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   const float d2 = i < cells ? listDisplacement2(s, first + i, ref[i], p) : 0.0f;
+  const float in2 = i < cells && innerRef ? listDisplacement2(s, first + i, innerRef[i], p) : 0.0f;
   // Non-negative floats order as their bits do.
   const unsigned w = __reduce_max_sync(kFull, __float_as_uint(d2));
-  if ((threadIdx.x & 31u) == 0) atomicMax(worst, w);
+  const unsigned wi = __reduce_max_sync(kFull, __float_as_uint(in2));
+  if ((threadIdx.x & 31u) == 0) {
+    atomicMax(worst, w);
+    atomicMax(worst + 1, wi);
+  }
+}
+
+// The inner list of the listed cells (pruneCandidates), their positions its reference; its
+// candidates summed into total.
+__global__ void pruneList(ConstStateView s, PairListView outer, std::size_t cells, float reach2, SphParams p,
+                          std::uint32_t* innerSlots, std::uint32_t* innerCount, Vec4* innerRef,
+                          unsigned long long* total) {
+  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  unsigned n = 0;
+  if (i < cells) {
+    const std::size_t c = outer.first + i;
+    innerRef[i] = listReference(s, c, p);
+    n = pruneCandidates(s, outer, innerSlots, c, reach2);
+    innerCount[i] = n;
+  }
+  const unsigned sum = __reduce_add_sync(kFull, n);
+  if ((threadIdx.x & 31u) == 0 && sum) atomicAdd(total, (unsigned long long)sum);
 }
 
 }  // namespace
@@ -222,7 +245,7 @@ void PairListGpu::build(ConstStateView s, GridDims g, const SearchEntry* entries
   }
   if (!total_.size()) {
     total_.allocate(1, "pair list: total");
-    worst_.allocate(1, "pair list: displacement");
+    worst_.allocate(2, "pair list: displacements");
     bad_.allocate(1, "pair list: check");
   }
   const bool onePass = groups && widthsFor_ == groups && widthsFirst_ == first_;
@@ -327,29 +350,56 @@ void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
   if (c1 <= c0) return;
   const ListedKernel walk = walk_ == Walk::Plain      ? interactListedPlain
                             : walk_ == Walk::Prefetch ? fusedFor<false>(p)
+                            : walk_ == Walk::Rolled   ? fusedFor<false, 1>(p)
                                                       : fusedFor<true>(p);
-  walk<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, view(), c0, c1, p, maxima);
+  walk<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, walkView(), c0, c1, p, maxima);
   NGRID_CUDA_CHECK_LAUNCH("interactListed (pair list)");
 }
 
-float PairListGpu::displacement2(ConstStateView s, const SphParams& p, cudaStream_t st) {
-  NGRID_CUDA_CHECK(cudaMemsetAsync(worst_.get(), 0, sizeof(unsigned), st));
+ListDisplacement2 PairListGpu::displacement2(ConstStateView s, const SphParams& p, cudaStream_t st) {
+  NGRID_CUDA_CHECK(cudaMemsetAsync(worst_.get(), 0, 2 * sizeof(unsigned), st));
   if (cells_) {
-    maxDisplacement<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, first_, cells_, ref_.get(), p, worst_.get());
+    maxDisplacement<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, first_, cells_, ref_.get(),
+                                                                     inner() ? innerRef_.get() : nullptr, p,
+                                                                     worst_.get());
     NGRID_CUDA_CHECK_LAUNCH("maxDisplacement (pair list)");
   }
-  unsigned bits = 0;
-  NGRID_CUDA_CHECK(cudaMemcpyAsync(&bits, worst_.get(), sizeof bits, cudaMemcpyDeviceToHost, st));
+  unsigned bits[2] = {0, 0};
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(bits, worst_.get(), sizeof bits, cudaMemcpyDeviceToHost, st));
   NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
-  float d2;
-  std::memcpy(&d2, &bits, sizeof d2);
-  return d2;
+  ListDisplacement2 d;
+  std::memcpy(&d.outer, &bits[0], sizeof d.outer);
+  std::memcpy(&d.inner, &bits[1], sizeof d.inner);
+  return d;
+}
+
+void PairListGpu::prune(ConstStateView s, const SphParams& p, cudaStream_t st) {
+  if (!inner()) throw std::logic_error("CUDA pair list: a prune without an inner skin");
+  if (innerSlots_.size() < slots_.size()) innerSlots_.allocate(slots_.size(), "pair list: inner candidates");
+  if (innerCount_.size() < count_.size()) {
+    innerCount_.allocate(count_.size(), "pair list: inner counts");
+    innerRef_.allocate(count_.size(), "pair list: inner reference positions");
+  }
+  NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
+  if (cells_) {
+    pruneList<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, view(), cells_, innerReach2(support_, innerSkin_), p,
+                                                               innerSlots_.get(), innerCount_.get(), innerRef_.get(),
+                                                               total_.get());
+    NGRID_CUDA_CHECK_LAUNCH("pruneList (pair list)");
+  }
+  unsigned long long total = 0;
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
+  innerCandidates_ = (long long)total;
 }
 
 void PairListGpu::setWalk(const std::string& walk) {
-  if (walk != "fused" && walk != "prefetch" && walk != "plain")
-    throw std::invalid_argument("gpu.list_walk must be fused, prefetch or plain, got \"" + walk + "\"");
-  walk_ = walk == "plain" ? Walk::Plain : walk == "prefetch" ? Walk::Prefetch : Walk::Fused;
+  if (walk != "fused" && walk != "prefetch" && walk != "rolled" && walk != "plain")
+    throw std::invalid_argument("gpu.list_walk must be fused, prefetch, rolled or plain, got \"" + walk + "\"");
+  walk_ = walk == "plain"      ? Walk::Plain
+          : walk == "prefetch" ? Walk::Prefetch
+          : walk == "rolled"   ? Walk::Rolled
+                               : Walk::Fused;
 }
 
 void PairListGpu::setBuild(const std::string& build) {
@@ -374,7 +424,7 @@ std::vector<Vec4> PairListGpu::reference(cudaStream_t st) const {
 std::size_t PairListGpu::deviceBytes() const {
   return start_.bytes() + widths_.bytes() + caps_.bytes() + need_.bytes() + at_.bytes() + count_.bytes() +
          slots_.bytes() + ref_.bytes() + total_.bytes() + worst_.bytes() + bad_.bytes() + overflow_.bytes() +
-         scanTemp_.bytes();
+         scanTemp_.bytes() + innerCount_.bytes() + innerSlots_.bytes() + innerRef_.bytes();
 }
 
 }  // namespace ngrid::cuda

@@ -24,14 +24,26 @@ class PairListGpu {
   // WCSPH: the interaction of the cells of layers [k0, k1) (within the list's) into res.
   void interact(ConstStateView src, Vec4* res, GridDims g, int k0, int k1, const SphParams& p, unsigned* maxima,
                 cudaStream_t st);
-  // The largest squared displacement of a real particle of the listed cells since the build; syncs.
-  float displacement2(ConstStateView s, const SphParams& p, cudaStream_t st);
-  PairListStats stats() const { return {candidates_, deviceBytes(), relocations_}; }
+  // The largest squared displacements of a real particle of the listed cells since the build and
+  // since the prune (0 without an inner list); syncs.
+  ListDisplacement2 displacement2(ConstStateView s, const SphParams& p, cudaStream_t st);
+  // The inner list's skin (0: none; kernels/pair_list.hpp pruneCandidates) and the pairs' cutoff.
+  void setInner(float innerSkin, float support) {
+    innerSkin_ = innerSkin;
+    support_ = support;
+  }
+  bool inner() const { return innerSkin_ > 0; }
+  // The inner list from the list at the positions of s now (after the build, or the halo exchange); syncs.
+  void prune(ConstStateView s, const SphParams& p, cudaStream_t st);
+  PairListStats stats() const { return {candidates_, deviceBytes(), relocations_, inner() ? innerCandidates_ : 0}; }
   // gpu.list_walk: "prefetch" (listedInteractionCell<false>, the default: every listed neighbour through
-  // the pair terms), "fused" (listedInteractionCell<true>: the neighbours beyond the support passed
-  // over first) or "plain" (interactionCell).
+  // the pair terms, its loop unrolled by two), "rolled" (the same, not unrolled), "fused"
+  // (listedInteractionCell<true>: the neighbours beyond the support passed over first) or "plain"
+  // (interactionCell).
   void setWalk(const std::string& walk);
-  std::string walk() const { return walk_ == Walk::Plain ? "plain" : walk_ == Walk::Prefetch ? "prefetch" : "fused"; }
+  std::string walk() const {
+    return walk_ == Walk::Plain ? "plain" : walk_ == Walk::Prefetch ? "prefetch" : walk_ == Walk::Rolled ? "rolled" : "fused";
+  }
   // gpu.list_build: "warp" (kernels/cuda/warp_candidates.cuh, the default) or "thread" (forEachListCandidate).
   void setBuild(const std::string& build);
   std::string buildKind() const { return threadBuild_ ? "thread" : "warp"; }
@@ -42,6 +54,10 @@ class PairListGpu {
 
  private:
   PairListView view() const { return {first_, start_.get(), count_.get(), slots_.get()}; }
+  // What the interaction walks: the inner list where there is one, else the list.
+  PairListView walkView() const {
+    return inner() ? PairListView{first_, start_.get(), innerCount_.get(), innerSlots_.get()} : view();
+  }
   // The first build (and one after the groups changed): a count, the groups' starts, a fill.
   void buildCounted(ConstStateView s, std::size_t groups, const SearchEntry* entries, const std::uint32_t* binStart,
                     const ExactSearchSpec& listSpec, const SphParams& p, cudaStream_t st);
@@ -56,11 +72,16 @@ class PairListGpu {
   long long candidates_ = 0;
   long long relocations_ = 0;  // one-pass builds that moved overflowing groups and filled them again
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
-  enum class Walk { Fused, Prefetch, Plain };
+  enum class Walk { Fused, Prefetch, Rolled, Plain };
   Walk walk_ = Walk::Prefetch;
   bool threadBuild_ = false;
   std::uint32_t nx_ = 1;  // the grid's cells per row (the warp search's rows)
   float room_ = 0.125f;
+  float innerSkin_ = 0, support_ = 0;
+  long long innerCandidates_ = 0;
+  DeviceArray<std::uint32_t> innerCount_;  // per cell, the inner list's
+  DeviceArray<std::uint32_t> innerSlots_;  // the inner list's candidates, in the list's slots
+  DeviceArray<Vec4> innerRef_;             // per cell, its position at the prune
   DeviceArray<std::uint64_t> start_;       // per group, the total at [groups]
   DeviceArray<std::uint64_t> widths_;      // per group, 32 times its longest list
   DeviceArray<std::uint64_t> caps_;        // per group, the one-pass build's slots

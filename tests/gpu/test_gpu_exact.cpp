@@ -106,12 +106,15 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
           if (skin.empty()) ASSERT_GT(l.interactions, l.builds);
           ASSERT_GE(l.builds, skin.empty() ? 1 : 5);
         }
-        // With the list: the three walks. Without: gpu.gather, and the exact grid's kernel for "tiled" (the
-        // flattened queues too).
+        // With the list: the four walks, and the list itself walked where the CPU walks its inner list
+        // (grid.list_inner_skin: the same bits). Without: gpu.gather, and the exact grid's kernel for
+        // "tiled" (the flattened queues too).
         std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"},
                                                          {"gpu.gather=tiled", "gpu.list_walk=plain"},
-                                                         {"gpu.gather=tiled", "gpu.list_walk=fused"}};
+                                                         {"gpu.gather=tiled", "gpu.list_walk=fused"},
+                                                         {"gpu.gather=tiled", "gpu.list_walk=rolled"}};
         if (list) kernels.push_back({"gpu.gather=tiled", "gpu.list_build=thread"});
+        if (list && skin.empty()) kernels.push_back({"gpu.gather=tiled", "grid.list_inner_skin=0"});
         if (!skin.empty() && list) {  // no room in the one-pass build: groups outgrow it and are moved
           kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0"});
           kernels.push_back({"gpu.gather=tiled", "gpu.list_room=0", "gpu.list_build=thread"});
@@ -133,6 +136,12 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
             const PairListCounters lc = cpu.ngridSolver()->pairListCounters(), lg = gpu.ngridSolver()->pairListCounters();
             EXPECT_EQ(lg.builds, lc.builds);
             if (std::find(sets.begin(), sets.end(), "gpu.list_room=0") != sets.end()) EXPECT_GT(lg.relocations, 0);
+            if (std::find(sets.begin(), sets.end(), "grid.list_inner_skin=0") == sets.end()) {
+              EXPECT_EQ(lg.prunes, lc.prunes);
+              EXPECT_EQ(lg.innerCandidates, lc.innerCandidates);  // the same inner list
+            } else {
+              EXPECT_EQ(lg.prunes, 0);
+            }
           }
         }
       }
