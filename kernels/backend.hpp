@@ -94,7 +94,8 @@ class NgridBackend {
   virtual bool pairListBuilt() const { return false; }
   // With GridSearch::listInnerSkin > 0 the build also prunes the inner list, which the interaction
   // then walks; prunePairList() prunes it anew from the list at the positions now (after the halo
-  // exchange: the neighbours' positions are read).
+  // exchange: the neighbours' positions are read), or (CUDA) in the next interaction's walk of the
+  // list, at the same positions.
   virtual void prunePairList() { unsupported("the exact grid's inner pair list (grid.list_inner_skin)"); }
   // The largest squared displacements (m^2) of a real particle of the listed cells since the build
   // and since the prune (0 without an inner list).

@@ -7,11 +7,3 @@
 #else
 #define NGRID_HD inline
 #endif
-
-// Unrolls the loop that follows by n on the device (nvcc), nothing on the host.
-#if defined(__CUDA_ARCH__)
-#define NGRID_PRAGMA(x) _Pragma(#x)
-#define NGRID_DEVICE_UNROLL(n) NGRID_PRAGMA(unroll n)
-#else
-#define NGRID_DEVICE_UNROLL(n)
-#endif

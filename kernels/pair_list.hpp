@@ -172,10 +172,21 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
 // 1.44 at 1.19M; bench/race/results/2026-12-24h_h200). On the CPU there is no warp to wait for: the
 // skip measured 1.6% faster there (2 threads, the default dam break, 400 steps: the interaction 4.70
 // against 4.78 ms a step, three runs each, 2026-12-24).
-// Unroll: the prefetch walk's loop unrolled by that on the card (gpu.list_walk "prefetch": 2, "rolled": 1).
-template <bool SkipFar = true, int Unroll = 2>
-NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairListView& l, std::size_t c,
-                                    const SphParams& p, StepMaxima& m) {
+// Prune (the prefetch walk only): the walk of the list also prunes the inner list (pruneCandidates'
+// test on the same positions, so the same inner list), its candidates written into out.slots at the
+// list's slots of cell c; returns how many (else 0). A prune costs the walk over the list instead of
+// the inner list, and the stores: a pass of its own, latency-bound on each candidate's two dependent
+// loads, measured 2.6 times the walk's time a candidate (H100, 2026-12-24, ninth session).
+// The prefetch walk's loop unrolled by two (the next neighbour's registers swapping roles instead of
+// copied) measured 3% slower on an H100 (the interaction 1.104 against 1.065 ms at 1.19M): not unrolled.
+struct PruneOut {
+  std::uint32_t* slots = nullptr;  // the inner list's candidates
+  float reach2 = 0;                // innerReach2
+};
+template <bool SkipFar = true, bool Prune = false>
+NGRID_HD std::uint32_t listedInteractionCell(ConstStateView src, Vec4* res, const PairListView& l, std::size_t c,
+                                             const SphParams& p, StepMaxima& m, PruneOut out = {}) {
+  static_assert(!(SkipFar && Prune), "the prune runs in the prefetch walk");
   const Vec4 pa = src.posp[c], va = src.veld[c];
   const std::uint32_t id = src.id[c];
   const bool aFluid = isFluid(id, p);
@@ -183,6 +194,7 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
   if (aFluid) acc.prime(pa, va, p);  // the cubic's tensile term of a: the same value, no test a pair
   const std::uint32_t n = l.count[c - l.first];
   const std::uint32_t* slot = n ? l.cells + listSlot(l, c, 0) : nullptr;
+  std::uint32_t kept = 0;
   if (SkipFar) {
     std::uint32_t k = 0, e = 0;
     Vec4 pb{}, vb{};
@@ -213,9 +225,7 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
       pb = src.posp[e & kListCell];
       vb = src.veld[e & kListCell];
     }
-    // Unrolled by two on the card, so that this and the next neighbour's registers swap roles
-    // instead of being copied at every candidate.
-    NGRID_DEVICE_UNROLL(Unroll)
+    std::uint32_t* to = Prune && n ? out.slots + listSlot(l, c, 0) : nullptr;
     for (std::uint32_t k = 0; k < n; ++k) {
       const std::uint32_t ek = e;
       const Vec4 pk = pb, vk = vb;
@@ -225,11 +235,20 @@ NGRID_HD void listedInteractionCell(ConstStateView src, Vec4* res, const PairLis
         pb = src.posp[e & kListCell];
         vb = src.veld[e & kListCell];
       }
+      if (Prune) {
+        const float dx = pa.x - pk.x, dy = pa.y - pk.y, dz = pa.z - pk.z;
+        if (dx * dx + dy * dy + dz * dz < out.reach2) {
+          *to = ek;
+          to += kListGroup;
+          ++kept;
+        }
+      }
       if (aFluid) acc.addFluidPair(pa, va, pk, vk, (ek & kListBoundary) != 0, p);
       else acc.addBoundaryPair(pa, va, pk, vk, p);
     }
   }
   res[c] = finishInteraction(acc, va, id, p, m);
+  return kept;
 }
 
 // The inner list (grid.list_inner_skin, GROMACS' dynamic pruning: Pall et al. 2020, J. Chem. Phys.

@@ -254,13 +254,11 @@ void NgridSolver::buildSearch() {
     list_.candidates = st.candidates;
     list_.bytes = st.bytes;
     list_.relocations = st.relocations;
-    list_.innerCandidates = st.innerCandidates;
   } else if (pruneList_) {
-    b_->prunePairList();
+    b_->prunePairList();  // now, or (CUDA) in the interaction's walk
     pruneList_ = false;
     expiryKnown_ = false;
     ++list_.prunes;
-    list_.innerCandidates = b_->pairListStats().innerCandidates;
   }
   b_->stageEnd(kSearch);
   b_->stageBegin(kDensity);
@@ -327,7 +325,11 @@ bool NgridSolver::searchRenews() {
   return listExpired_;
 }
 
-PairListCounters NgridSolver::pairListCounters() const { return list_; }
+PairListCounters NgridSolver::pairListCounters() const {
+  PairListCounters c = list_;
+  if (innerListOn() && b_->pairListBuilt()) c.innerCandidates = b_->pairListStats().innerCandidates;
+  return c;
+}
 
 int NgridSolver::deepestHaloNeed() { return ngrid::deepestHaloNeed(layerExtents(), haloSupport()); }
 

@@ -109,7 +109,7 @@ struct Scene {
   // odd-even transposition tried before the bitonic network in the line sorts (README "Scene keys").
   GpuGather gpuGather = GpuGather::Tiled;  // tiled | tiled1 | tiled4 | direct
   ExactKernel exactKernel = ExactKernel::Queued;  // queued | flat (EXPERIMENTAL)
-  ListWalk listWalk = ListWalk::Prefetch;         // prefetch | rolled | fused | plain
+  ListWalk listWalk = ListWalk::Prefetch;         // prefetch | fused | plain
   ListBuild listBuild = ListBuild::Warp;          // warp | thread
   double listRoom = 0.125;                        // the CUDA list build's room to spare (0: none)
   int gpuSortRounds = 4;

@@ -66,7 +66,6 @@ constexpr Choice<ExactKernel> kExactKernels[] = {
 
 constexpr Choice<ListWalk> kListWalks[] = {
     {ListWalk::Prefetch, "prefetch", "one loop for fluid and boundary particles, the neighbour's kind from its entry, the pair terms' options compiled in, every listed neighbour through the pair terms, the next one's state loaded ahead"},
-    {ListWalk::Rolled, "rolled", "the prefetch walk without its unrolling by two on the card (the next neighbour's registers copied at every candidate)"},
     {ListWalk::Fused, "fused", "the prefetch walk with the neighbours beyond the support passed over before the pair terms (measured 1.7x slower on an H200: each skip is two dependent loads)"},
     {ListWalk::Plain, "plain", "the shared cell update over the list (an id read a neighbour)"},
 };

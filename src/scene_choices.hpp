@@ -23,7 +23,7 @@ enum class GpuGather { Tiled, Tiled1, Tiled4, Direct };
 // takes the name): the warp queues, or the flattened warp queues (EXPERIMENTAL: never run on a card).
 enum class ExactKernel { Queued, Flat };
 // gpu.list_walk: the CUDA walk of the exact grid's pair list (its GpuTuning::listWalk takes the name).
-enum class ListWalk { Fused, Prefetch, Rolled, Plain };
+enum class ListWalk { Fused, Prefetch, Plain };
 // gpu.list_build: the CUDA search of the pair list's candidates (its GpuTuning::listBuild takes the name).
 enum class ListBuild { Warp, Thread };
 

@@ -375,7 +375,8 @@ TEST(PairList, TheWriterOrdersCloseThenSkinWhateverItsRoom) {
 
 // Both list walks (listedInteractionCell: one loop, kinds from the entries; the skip walk passing over
 // the candidates beyond the support, the prefetch walk loading the next one ahead) give every cell
-// the result and maxima of the shared cell update over the same list, bit for bit.
+// the result and maxima of the shared cell update over the same list, bit for bit; the prefetch walk
+// that prunes as it goes (the CUDA build's) the same, and the inner list pruneCandidates writes.
 TEST(PairList, TheFusedWalkEqualsTheCellUpdateBitForBit) {
   FreshList f;
   HostState& s = f.s;
@@ -384,23 +385,37 @@ TEST(PairList, TheFusedWalkEqualsTheCellUpdateBitForBit) {
   const cpu::PairList& l = f.l;
   const SphParams& p = f.sim.params();
   const PairListView v = l.view();
-  std::vector<Vec4> skip(s.posp.size()), prefetch(s.posp.size()), plain(s.posp.size());
-  StepMaxima ms, mf, mp;
+  ASSERT_FALSE(l.inner());
+  std::vector<Vec4> skip(s.posp.size()), prefetch(s.posp.size()), plain(s.posp.size()), pruning(s.posp.size());
+  const float reach2 = innerReach2(p.h, f.sim.gridSearch().listInnerSkin);
+  std::vector<std::uint32_t> walked(l.slots.size(), 0u), pruned(l.slots.size(), 0u);
+  StepMaxima ms, mf, mp, mq;
+  long long keptDiffer = 0, kept = 0;
   for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
     listedInteractionCell<true>(s.cview(), skip.data(), v, c, p, ms);
     listedInteractionCell<false>(s.cview(), prefetch.data(), v, c, p, mf);
     interactionCell(s.cview(), plain.data(), c, p, mp, ListNeighbours{v, c});
+    const std::uint32_t k = listedInteractionCell<false, true>(s.cview(), pruning.data(), v, c, p, mq,
+                                                               PruneOut{walked.data(), reach2});
+    keptDiffer += k != pruneCandidates(s.cview(), v, pruned.data(), c, reach2);
+    kept += k;
   }
   long long differ = 0, moving = 0;
   for (std::size_t c = l.first; c < l.first + l.cells; ++c) {
     differ += std::memcmp(&skip[c], &plain[c], sizeof(Vec4)) != 0;
     differ += std::memcmp(&prefetch[c], &plain[c], sizeof(Vec4)) != 0;
+    differ += std::memcmp(&pruning[c], &plain[c], sizeof(Vec4)) != 0;
     moving += prefetch[c].x != 0.0f;
   }
   EXPECT_GT(moving, 100);
   EXPECT_EQ(differ, 0);
   EXPECT_EQ(std::memcmp(&ms, &mp, sizeof ms), 0);
   EXPECT_EQ(std::memcmp(&mf, &mp, sizeof mf), 0);
+  EXPECT_EQ(std::memcmp(&mq, &mp, sizeof mq), 0);
+  EXPECT_EQ(keptDiffer, 0);
+  EXPECT_GT(kept, 0);
+  EXPECT_LT(kept, l.candidates);
+  EXPECT_TRUE(walked == pruned);  // the same entries in the same slots
 }
 
 // A list built at every step (a skin no step's motion stays within) gives the state of the search

@@ -24,7 +24,7 @@ source "$root/bench/race/search_codes.sh"
 
 # grid-X: the exact grid with gpu.gather = X (grid-direct a thread per cell, grid-tiled4 warps of a row,
 # grid-tiled1 row warps with queues of 16 and 32; grid: warps of 8 cells of 4 rows).
-CODES_KNOWN="dsph grid grid-direct grid-tiled1 grid-tiled4 gridk-queued gridk-flat gridw-fused gridw-prefetch gridw-rolled gridw-plain stencil uniform"
+CODES_KNOWN="dsph grid grid-direct grid-tiled1 grid-tiled4 gridk-queued gridk-flat gridw-fused gridw-prefetch gridw-plain stencil uniform"
 usage() {
   cat <<EOF
 usage: bench/race/run_race.sh [OUTDIR] [options]

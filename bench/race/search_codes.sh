@@ -3,7 +3,7 @@
 # searchArgs CODE sets the array SEARCH_ARGS: grid, stencil, uniform: --neighbors CODE; grid-X: the
 # exact grid with gpu.gather = X; gridk-X: the exact grid with gpu.exact_kernel = X (queued, flat);
 # gridl-X: the exact grid with grid.list_skin = X (0: no pair list, the search every step);
-# gridw-X: the exact grid with gpu.list_walk = X (prefetch, rolled, fused, plain); gridb-X: with gpu.list_build = X (warp, thread);
+# gridw-X: the exact grid with gpu.list_walk = X (prefetch, fused, plain); gridb-X: with gpu.list_build = X (warp, thread);
 # grido-search / grido-close: the list in the search's order (the default) / its close candidates first;
 # gridi-X: the exact grid with grid.list_inner_skin = X (0: no inner list, the list itself walked).
 searchArgs() {

@@ -33,7 +33,6 @@ NAMES = {
     "gridw-fused": "ngrid, exact grid, pair list, neighbours beyond the support skipped first",
     "gridw-plain": "ngrid, exact grid, pair list, plain walk",
     "gridw-prefetch": "ngrid, exact grid, pair list, every candidate through the pair terms",
-    "gridw-rolled": "ngrid, exact grid, pair list, the prefetch walk not unrolled",
     "gridi-0": "ngrid, exact grid, pair list, no inner list",
     "gridb-warp": "ngrid, exact grid, pair list built a warp at a time",
     "gridb-thread": "ngrid, exact grid, pair list built a thread a cell",

@@ -290,12 +290,11 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
                 stream_.get());
     list_.setInner(search_.listInnerSkin, p_.h);
     listBuilt_ = true;
-    if (list_.inner()) list_.prune(constView(stateA()), p_, stream_.get());
+    list_.requestPrune();  // at the interaction that follows
   }
   void prunePairList() override {
     if (!listBuilt_ || !list_.inner()) throw std::logic_error("CUDA backend: a prune without an inner pair list");
-    DeviceScope on(dev_.index);
-    list_.prune(constView(stateA()), p_, stream_.get());
+    list_.requestPrune();
   }
   bool pairListBuilt() const override { return listBuilt_; }
   ListDisplacement2 pairListDisplacement2() override {

@@ -146,8 +146,17 @@ __global__ void refillOverflowing(ConstStateView s, PairListView l, std::size_t 
 
 // gpu.list_walk = "plain": the shared cell update over the list (two loops, fluid and boundary, an id
 // read a neighbour); kept to measure the fused walk against.
+// Where the prefetch walk of the list also prunes the inner list (listedInteractionCell<false, true>).
+struct PruneTargets {
+  std::uint32_t* slots = nullptr;  // the inner list's candidates
+  std::uint32_t* count = nullptr;  // per listed cell
+  Vec4* ref = nullptr;             // per listed cell, its position at the prune
+  float reach2 = 0;
+  unsigned long long* total = nullptr;  // the inner list's candidates, summed
+};
+
 __global__ void interactListedPlain(ConstStateView src, Vec4* res, PairListView l, std::size_t c0, std::size_t c1,
-                                    SphParams p, unsigned* maxima) {
+                                    SphParams p, unsigned* maxima, PruneTargets) {
   __shared__ float scratch[kMaximaScratchFloats];
   const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   StepMaxima m;
@@ -159,10 +168,11 @@ __global__ void interactListedPlain(ConstStateView src, Vec4* res, PairListView 
 // compile time where Kernel, Viscosity and Diffusion are not -1 (the scene's choices written into a
 // local copy of the parameters, so that the compiler drops the branches on them; the same
 // arithmetic, so the same bits).
-template <int Kernel, int Viscosity, int Diffusion, bool SkipFar, int Unroll>
+// Prune: the walk of the list writes the inner list too (into pt), the listed cells [c0, c1) all of them.
+template <int Kernel, int Viscosity, int Diffusion, bool SkipFar, bool Prune>
 __global__ void __launch_bounds__(kThreads) interactListedFused(ConstStateView src, Vec4* res, PairListView l,
                                                                  std::size_t c0, std::size_t c1, SphParams p0,
-                                                                 unsigned* maxima) {
+                                                                 unsigned* maxima, PruneTargets pt) {
   __shared__ float scratch[kMaximaScratchFloats];
   SphParams p = p0;
   if (Kernel >= 0) p.kernel = Kernel;
@@ -170,24 +180,36 @@ __global__ void __launch_bounds__(kThreads) interactListedFused(ConstStateView s
   if (Diffusion >= 0) p.diffusionTerm = Diffusion;
   const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
   StepMaxima m;
-  if (c < c1) listedInteractionCell<SkipFar, Unroll>(src, res, l, c, p, m);
+  unsigned kept = 0;
+  if (c < c1) {
+    kept = listedInteractionCell<SkipFar, Prune>(src, res, l, c, p, m, PruneOut{pt.slots, pt.reach2});
+    if (Prune) {
+      pt.count[c - l.first] = kept;
+      pt.ref[c - l.first] = listReference(src, c, p);
+    }
+  }
+  if (Prune) {
+    const unsigned sum = __reduce_add_sync(kFull, kept);
+    if ((threadIdx.x & 31u) == 0 && sum) atomicAdd(pt.total, (unsigned long long)sum);
+  }
   blockMaxima(m, scratch, maxima);
 }
 
-using ListedKernel = void (*)(ConstStateView, Vec4*, PairListView, std::size_t, std::size_t, SphParams, unsigned*);
+using ListedKernel = void (*)(ConstStateView, Vec4*, PairListView, std::size_t, std::size_t, SphParams, unsigned*,
+                              PruneTargets);
 
 // The fused walk for the scene's pair terms: the DualSPHysics dam break's and the default's options
 // compiled in, any other combination with the options read at run time; skipFar: neighbours beyond
 // the support passed over first (gpu.list_walk = "fused"), or not ("prefetch").
-template <bool SkipFar, int Unroll = 2>
+template <bool SkipFar, bool Prune = false>
 ListedKernel fusedFor(const SphParams& p) {
   if (p.viscosityModel == kViscosityArtificial && p.diffusionTerm == kDiffusionFourtakas) {
     if (p.kernel == kKernelCubic)
-      return interactListedFused<kKernelCubic, kViscosityArtificial, kDiffusionFourtakas, SkipFar, Unroll>;
+      return interactListedFused<kKernelCubic, kViscosityArtificial, kDiffusionFourtakas, SkipFar, Prune>;
     if (p.kernel == kKernelWendland)
-      return interactListedFused<kKernelWendland, kViscosityArtificial, kDiffusionFourtakas, SkipFar, Unroll>;
+      return interactListedFused<kKernelWendland, kViscosityArtificial, kDiffusionFourtakas, SkipFar, Prune>;
   }
-  return interactListedFused<-1, -1, -1, SkipFar, Unroll>;
+  return interactListedFused<-1, -1, -1, SkipFar, Prune>;
 }
 
 // worst[0]: since the build (ref), worst[1]: since the prune (innerRef, where not null).
@@ -348,20 +370,38 @@ void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
     throw std::logic_error("CUDA pair list: layers [" + std::to_string(k0) + ", " + std::to_string(k1) +
                            ") lie outside the cells listed");
   if (c1 <= c0) return;
+  if (inner() && prunePending_) {
+    if (walk_ == Walk::Prefetch) {  // the walk of the list prunes the inner list as it goes
+      if (c0 != first_ || c1 != first_ + cells_)
+        throw std::logic_error("CUDA pair list: a pruning walk must cover the listed cells in one interaction");
+      allocateInner();
+      NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
+      const PruneTargets pt{innerSlots_.get(), innerCount_.get(), innerRef_.get(), innerReach2(support_, innerSkin_),
+                            total_.get()};
+      fusedFor<false, true>(p)<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, view(), c0, c1, p, maxima,
+                                                                                 pt);
+      NGRID_CUDA_CHECK_LAUNCH("interactListed (pair list, pruning)");
+      prunePending_ = false;
+      innerTotalUnread_ = true;
+      lastStream_ = st;
+      return;
+    }
+    prune(src, p, st);  // the other walks: a pass of its own first
+  }
   const ListedKernel walk = walk_ == Walk::Plain      ? interactListedPlain
                             : walk_ == Walk::Prefetch ? fusedFor<false>(p)
-                            : walk_ == Walk::Rolled   ? fusedFor<false, 1>(p)
                                                       : fusedFor<true>(p);
-  walk<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, walkView(), c0, c1, p, maxima);
+  walk<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, walkView(), c0, c1, p, maxima, PruneTargets{});
   NGRID_CUDA_CHECK_LAUNCH("interactListed (pair list)");
 }
 
 ListDisplacement2 PairListGpu::displacement2(ConstStateView s, const SphParams& p, cudaStream_t st) {
   NGRID_CUDA_CHECK(cudaMemsetAsync(worst_.get(), 0, 2 * sizeof(unsigned), st));
   if (cells_) {
+    // A prune pending (after a build): the inner list is made anew at the next walk, 0 for it.
     maxDisplacement<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, first_, cells_, ref_.get(),
-                                                                     inner() ? innerRef_.get() : nullptr, p,
-                                                                     worst_.get());
+                                                                     inner() && !prunePending_ ? innerRef_.get() : nullptr,
+                                                                     p, worst_.get());
     NGRID_CUDA_CHECK_LAUNCH("maxDisplacement (pair list)");
   }
   unsigned bits[2] = {0, 0};
@@ -373,13 +413,29 @@ ListDisplacement2 PairListGpu::displacement2(ConstStateView s, const SphParams& 
   return d;
 }
 
-void PairListGpu::prune(ConstStateView s, const SphParams& p, cudaStream_t st) {
-  if (!inner()) throw std::logic_error("CUDA pair list: a prune without an inner skin");
+void PairListGpu::allocateInner() {
   if (innerSlots_.size() < slots_.size()) innerSlots_.allocate(slots_.size(), "pair list: inner candidates");
   if (innerCount_.size() < count_.size()) {
     innerCount_.allocate(count_.size(), "pair list: inner counts");
     innerRef_.allocate(count_.size(), "pair list: inner reference positions");
   }
+}
+
+PairListStats PairListGpu::stats() const {
+  if (innerTotalUnread_) {  // the last pruning walk's count
+    unsigned long long total = 0;
+    NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, lastStream_));
+    NGRID_CUDA_CHECK(cudaStreamSynchronize(lastStream_));
+    innerCandidates_ = (long long)total;
+    innerTotalUnread_ = false;
+  }
+  return {candidates_, deviceBytes(), relocations_, inner() ? innerCandidates_ : 0};
+}
+
+void PairListGpu::prune(ConstStateView s, const SphParams& p, cudaStream_t st) {
+  if (!inner()) throw std::logic_error("CUDA pair list: a prune without an inner skin");
+  stats();  // a pruning walk's count read before total_ is reused
+  allocateInner();
   NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
   if (cells_) {
     pruneList<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, view(), cells_, innerReach2(support_, innerSkin_), p,
@@ -391,15 +447,13 @@ void PairListGpu::prune(ConstStateView s, const SphParams& p, cudaStream_t st) {
   NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
   NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
   innerCandidates_ = (long long)total;
+  prunePending_ = false;
 }
 
 void PairListGpu::setWalk(const std::string& walk) {
-  if (walk != "fused" && walk != "prefetch" && walk != "rolled" && walk != "plain")
-    throw std::invalid_argument("gpu.list_walk must be fused, prefetch, rolled or plain, got \"" + walk + "\"");
-  walk_ = walk == "plain"      ? Walk::Plain
-          : walk == "prefetch" ? Walk::Prefetch
-          : walk == "rolled"   ? Walk::Rolled
-                               : Walk::Fused;
+  if (walk != "fused" && walk != "prefetch" && walk != "plain")
+    throw std::invalid_argument("gpu.list_walk must be fused, prefetch or plain, got \"" + walk + "\"");
+  walk_ = walk == "plain" ? Walk::Plain : walk == "prefetch" ? Walk::Prefetch : Walk::Fused;
 }
 
 void PairListGpu::setBuild(const std::string& build) {

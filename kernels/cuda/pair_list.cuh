@@ -33,17 +33,18 @@ class PairListGpu {
     support_ = support;
   }
   bool inner() const { return innerSkin_ > 0; }
-  // The inner list from the list at the positions of s now (after the build, or the halo exchange); syncs.
+  // The inner list from the list at the positions of s now (after the build, or the halo exchange): a
+  // pass of its own; syncs.
   void prune(ConstStateView s, const SphParams& p, cudaStream_t st);
-  PairListStats stats() const { return {candidates_, deviceBytes(), relocations_, inner() ? innerCandidates_ : 0}; }
+  // The inner list made anew at the next interaction: the prefetch walk walks the list and prunes the
+  // inner list as it goes (the other walks prune first, prune()).
+  void requestPrune() { prunePending_ = inner(); }
+  PairListStats stats() const;  // syncs where a pruning walk's count is unread
   // gpu.list_walk: "prefetch" (listedInteractionCell<false>, the default: every listed neighbour through
-  // the pair terms, its loop unrolled by two), "rolled" (the same, not unrolled), "fused"
-  // (listedInteractionCell<true>: the neighbours beyond the support passed over first) or "plain"
-  // (interactionCell).
+  // the pair terms), "fused" (listedInteractionCell<true>: the neighbours beyond the support passed
+  // over first) or "plain" (interactionCell).
   void setWalk(const std::string& walk);
-  std::string walk() const {
-    return walk_ == Walk::Plain ? "plain" : walk_ == Walk::Prefetch ? "prefetch" : walk_ == Walk::Rolled ? "rolled" : "fused";
-  }
+  std::string walk() const { return walk_ == Walk::Plain ? "plain" : walk_ == Walk::Prefetch ? "prefetch" : "fused"; }
   // gpu.list_build: "warp" (kernels/cuda/warp_candidates.cuh, the default) or "thread" (forEachListCandidate).
   void setBuild(const std::string& build);
   std::string buildKind() const { return threadBuild_ ? "thread" : "warp"; }
@@ -72,13 +73,17 @@ class PairListGpu {
   long long candidates_ = 0;
   long long relocations_ = 0;  // one-pass builds that moved overflowing groups and filled them again
   std::size_t widthsFor_ = 0, widthsFirst_ = 0;  // the groups (and first cell) widths_ holds a build's widths for
-  enum class Walk { Fused, Prefetch, Rolled, Plain };
+  enum class Walk { Fused, Prefetch, Plain };
   Walk walk_ = Walk::Prefetch;
   bool threadBuild_ = false;
   std::uint32_t nx_ = 1;  // the grid's cells per row (the warp search's rows)
   float room_ = 0.125f;
+  void allocateInner();
   float innerSkin_ = 0, support_ = 0;
-  long long innerCandidates_ = 0;
+  bool prunePending_ = false;
+  mutable bool innerTotalUnread_ = false;  // total_ holds a pruning walk's count, not yet read
+  mutable long long innerCandidates_ = 0;
+  cudaStream_t lastStream_ = nullptr;
   DeviceArray<std::uint32_t> innerCount_;  // per cell, the inner list's
   DeviceArray<std::uint32_t> innerSlots_;  // the inner list's candidates, in the list's slots
   DeviceArray<Vec4> innerRef_;             // per cell, its position at the prune

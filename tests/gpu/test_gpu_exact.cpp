@@ -106,13 +106,12 @@ TEST_F(GpuTest, ReproducibleExactGridEqualsCpuForNSteps) {
           if (skin.empty()) ASSERT_GT(l.interactions, l.builds);
           ASSERT_GE(l.builds, skin.empty() ? 1 : 5);
         }
-        // With the list: the four walks, and the list itself walked where the CPU walks its inner list
+        // With the list: the three walks, and the list itself walked where the CPU walks its inner list
         // (grid.list_inner_skin: the same bits). Without: gpu.gather, and the exact grid's kernel for
         // "tiled" (the flattened queues too).
         std::vector<std::vector<std::string>> kernels = {{"gpu.gather=tiled"},
                                                          {"gpu.gather=tiled", "gpu.list_walk=plain"},
-                                                         {"gpu.gather=tiled", "gpu.list_walk=fused"},
-                                                         {"gpu.gather=tiled", "gpu.list_walk=rolled"}};
+                                                         {"gpu.gather=tiled", "gpu.list_walk=fused"}};
         if (list) kernels.push_back({"gpu.gather=tiled", "gpu.list_build=thread"});
         if (list && skin.empty()) kernels.push_back({"gpu.gather=tiled", "grid.list_inner_skin=0"});
         if (!skin.empty() && list) {  // no room in the one-pass build: groups outgrow it and are moved
@@ -194,7 +193,7 @@ TEST_F(GpuTest, FastBuildExactGridOneStepWithinTolerance) {
 // real particle, on DualSPHysics' dam break (the race's case; issue: at most 120 bytes without the
 // pair list). The pair list adds its candidates (4 bytes each, a group of 32 lists padded to its
 // longest: at most twice the candidates here), the counts and the reference positions (20 bytes a
-// cell), and room to grow (1/8).
+// cell), and room to grow (1/8); the inner list the same again.
 TEST_F(GpuTest, ExactGridBytesPerParticle) {
   Simulation search = gridSim("cuda", true, {"physics.spacing=0.01", "grid.list_skin=0"});
   for (int step = 0; step < 3; ++step) search.advance();
@@ -208,8 +207,11 @@ TEST_F(GpuTest, ExactGridBytesPerParticle) {
   const double cellsPerParticle = double(listed.dims().cells()) / double(listed.particles());
   std::printf("[exact grid, pair list] %.1f candidates per particle, %zu bytes per particle\n", perParticle,
               listed.bytesPerParticle());
-  EXPECT_LE(double(listed.bytesPerParticle()), 120.0 + 4.0 * 2.0 * perParticle + 1024.0 / 32 +
-                                                   40.0 * cellsPerParticle);  // padding under 2x
+  // The inner list (grid.list_inner_skin, the default) as many slots again, its counts and
+  // reference positions 20 bytes a cell more.
+  const double lists = listed.ngridSolver()->innerListOn() ? 2.0 : 1.0;
+  EXPECT_LE(double(listed.bytesPerParticle()), 120.0 + lists * (4.0 * 2.0 * perParticle + 1024.0 / 32) +
+                                                   (20.0 + 20.0 * lists) * cellsPerParticle);  // padding under 2x
 }
 
 }  // namespace
