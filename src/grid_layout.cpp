@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <parallel/algorithm>
 #include <stdexcept>
 
 #include "kernels/cpu_kernels.hpp"
@@ -126,9 +127,13 @@ int placeByKeys(HostState& s, GridDims d, bool gridKeys, const int order[3]) {
   // Lexicographic: the first axis of `order` cuts the cells into its slabs, the second cuts each
   // slab into lines, the third orders each line.
   const int dim[3] = {d.nx, d.ny, d.nz};
+  // The keys order the cells totally (ties broken by id, unique), so the parallel sorts give the one
+  // order the serial ones would, on any thread count.
   const std::size_t slab = cells / std::size_t(dim[order[0]]), line = std::size_t(dim[order[2]]);
-  std::sort(idx.begin(), idx.end(), less(order[0]));
-  for (std::size_t b = 0; b < cells; b += slab) {
+  __gnu_parallel::sort(idx.begin(), idx.end(), less(order[0]));
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long long sb = 0; sb < (long long)dim[order[0]]; ++sb) {
+    const std::size_t b = std::size_t(sb) * slab;
     std::sort(idx.begin() + b, idx.begin() + b + slab, less(order[1]));
     for (std::size_t r = b; r < b + slab; r += line) std::sort(idx.begin() + r, idx.begin() + r + line, less(order[2]));
   }
@@ -136,14 +141,17 @@ int placeByKeys(HostState& s, GridDims d, bool gridKeys, const int order[3]) {
   out.shapeLike(s);
   out.dims = d;
   out.resize(cells);
-  std::size_t rank = 0;
-  int q[3];
-  for (q[order[0]] = 0; q[order[0]] < dim[order[0]]; ++q[order[0]])
+#pragma omp parallel for schedule(static)
+  for (long long s0 = 0; s0 < (long long)dim[order[0]]; ++s0) {
+    int q[3];
+    q[order[0]] = int(s0);
+    std::size_t rank = std::size_t(s0) * slab;
     for (q[order[1]] = 0; q[order[1]] < dim[order[1]]; ++q[order[1]])
       for (q[order[2]] = 0; q[order[2]] < dim[order[2]]; ++q[order[2]], ++rank) {
         const std::size_t c = d.index(q[0], q[1], q[2]), src = idx[rank];
         out.copyCell(c, in, src);
       }
+  }
   int rounds = 0;
   const int cap = 10000;
   for (;;) {

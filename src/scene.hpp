@@ -88,7 +88,7 @@ struct Scene {
   int brickCells = 8;                // cells per brick along an X row
   double binSize = 1.0;              // the bins' size, in supports (2h for WCSPH, h for Mueller)
   Vec3d brickExtent{10.0, 3.0, 4.0}; // spacings: a brick's box wider than this on an axis is split into its cells
-  double listSkin = 0.1;             // WCSPH: the pair list's skin, a fraction of the support (0: search every step)
+  double listSkin = 0.15;            // WCSPH: the pair list's skin, a fraction of the support (0: search every step)
   bool listCloseFirst = false;       // true: the list's candidates within the support first (measured slower); false: the search's order
   // WCSPH: the inner list's skin (kernels/pair_list.hpp pruneCandidates), a fraction of the support;
   // 0, or not under listSkin: none, the list itself walked
