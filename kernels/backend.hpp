@@ -27,8 +27,9 @@
 namespace ngrid {
 
 // kMaintain: the line sorts (or the comparator's sort by cell); kSearch: the exact grid's per-step
-// build of its search; kDensity: the interaction (Mueller: density); kForces: the integration
-// (Mueller: forces and integration).
+// build of its search, its pair list's builds and prunes and the lists' displacement check;
+// kDensity: the interaction (Mueller: density); kForces: the integration (Mueller: forces and
+// integration).
 enum Stage : int { kMaintain = 0, kDensity = 1, kForces = 2, kSearch = 3, kStages = 4 };
 
 struct StageTimes {
