@@ -1,5 +1,6 @@
 #include <cub/device/device_scan.cuh>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -212,18 +213,37 @@ ListedKernel fusedFor(const SphParams& p) {
   return interactListedFused<-1, -1, -1, SkipFar, Prune>;
 }
 
-// worst[0]: since the build (ref), worst[1]: since the prune (innerRef, where not null).
-__global__ void maxDisplacement(ConstStateView s, std::size_t first, std::size_t cells, const Vec4* ref,
-                                const Vec4* innerRef, SphParams p, unsigned* worst) {
-  const std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  const float d2 = i < cells ? listDisplacement2(s, first + i, ref[i], p) : 0.0f;
-  const float in2 = i < cells && innerRef ? listDisplacement2(s, first + i, innerRef[i], p) : 0.0f;
-  // Non-negative floats order as their bits do.
-  const unsigned w = __reduce_max_sync(kFull, __float_as_uint(d2));
-  const unsigned wi = __reduce_max_sync(kFull, __float_as_uint(in2));
+// worst[0]: since the build (ref), worst[1]: since the prune (innerRef, where not null). A grid-stride
+// loop over a bounded number of blocks, reduced in the block: one atomic a block and value, where
+// one a warp (37k warps at 1.19M cells) serialised on the two words.
+constexpr unsigned kDisplacementThreads = 256, kDisplacementBlocks = 1024;
+__global__ void __launch_bounds__(kDisplacementThreads) maxDisplacement(ConstStateView s, std::size_t first,
+                                                                        std::size_t cells, const Vec4* ref,
+                                                                        const Vec4* innerRef, SphParams p,
+                                                                        unsigned* worst) {
+  __shared__ unsigned warpMax[2][kDisplacementThreads / 32];
+  // Non-negative floats order as their bits do (and a NaN above them all, so that it fails the rule).
+  unsigned d2 = 0u, in2 = 0u;
+  for (std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x; i < cells;
+       i += std::size_t(gridDim.x) * blockDim.x) {
+    d2 = max(d2, __float_as_uint(listDisplacement2(s, first + i, ref[i], p)));
+    if (innerRef) in2 = max(in2, __float_as_uint(listDisplacement2(s, first + i, innerRef[i], p)));
+  }
+  const unsigned w = __reduce_max_sync(kFull, d2);
+  const unsigned wi = __reduce_max_sync(kFull, in2);
   if ((threadIdx.x & 31u) == 0) {
-    atomicMax(worst, w);
-    atomicMax(worst + 1, wi);
+    warpMax[0][threadIdx.x / 32] = w;
+    warpMax[1][threadIdx.x / 32] = wi;
+  }
+  __syncthreads();
+  if (threadIdx.x < 32) {
+    const bool lane = threadIdx.x < kDisplacementThreads / 32;
+    const unsigned bw = __reduce_max_sync(kFull, lane ? warpMax[0][threadIdx.x] : 0u);
+    const unsigned bi = __reduce_max_sync(kFull, lane ? warpMax[1][threadIdx.x] : 0u);
+    if (threadIdx.x == 0) {
+      atomicMax(worst, bw);
+      if (bi) atomicMax(worst + 1, bi);
+    }
   }
 }
 
@@ -399,7 +419,8 @@ ListDisplacement2 PairListGpu::displacement2(ConstStateView s, const SphParams& 
   NGRID_CUDA_CHECK(cudaMemsetAsync(worst_.get(), 0, 2 * sizeof(unsigned), st));
   if (cells_) {
     // A prune pending (after a build): the inner list is made anew at the next walk, 0 for it.
-    maxDisplacement<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, first_, cells_, ref_.get(),
+    const unsigned blocks = std::min(blocksFor(cells_, kDisplacementThreads), kDisplacementBlocks);
+    maxDisplacement<<<blocks, kDisplacementThreads, 0, st>>>(s, first_, cells_, ref_.get(),
                                                                      inner() && !prunePending_ ? innerRef_.get() : nullptr,
                                                                      p, worst_.get());
     NGRID_CUDA_CHECK_LAUNCH("maxDisplacement (pair list)");
