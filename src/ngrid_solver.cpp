@@ -354,10 +354,12 @@ void NgridSolver::ensureHaloDepth() {
 
 StepMaxima NgridSolver::interact() {
   // The lists' displacement check is the search's upkeep: timed with it (it ran untimed before the
-  // ninth session of 2026-12-24: 0.07 ms a step at 1.19M particles on an H100).
-  b_->stageBegin(kSearch);
+  // ninth session of 2026-12-24: 0.07 ms a step at 1.19M particles on an H100). Without a list there
+  // is no check, and no interval (the stencil's search stage stays 0: GpuTest.StageTimesCountSteps).
+  const bool checked = pairListOn();
+  if (checked) b_->stageBegin(kSearch);
   const bool renew = searchRenews();
-  b_->stageEnd(kSearch);
+  if (checked) b_->stageEnd(kSearch);
   if (renew) {
     maintain();
     ensureHaloDepth();
