@@ -395,9 +395,9 @@ void PairListGpu::interact(ConstStateView src, Vec4* res, GridDims g, int k0, in
       if (c0 != first_ || c1 != first_ + cells_)
         throw std::logic_error("CUDA pair list: a pruning walk must cover the listed cells in one interaction");
       allocateInner();
-      NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
+      NGRID_CUDA_CHECK(cudaMemsetAsync(innerTotal_.get(), 0, sizeof(unsigned long long), st));
       const PruneTargets pt{innerSlots_.get(), innerCount_.get(), innerRef_.get(), innerReach2(support_, innerSkin_),
-                            total_.get()};
+                            innerTotal_.get()};
       fusedFor<false, true>(p)<<<blocksFor(c1 - c0, kThreads), kThreads, 0, st>>>(src, res, view(), c0, c1, p, maxima,
                                                                                  pt);
       NGRID_CUDA_CHECK_LAUNCH("interactListed (pair list, pruning)");
@@ -440,12 +440,13 @@ void PairListGpu::allocateInner() {
     innerCount_.allocate(count_.size(), "pair list: inner counts");
     innerRef_.allocate(count_.size(), "pair list: inner reference positions");
   }
+  if (!innerTotal_.size()) innerTotal_.allocate(1, "pair list: inner total");
 }
 
 PairListStats PairListGpu::stats() const {
   if (innerTotalUnread_) {  // the last pruning walk's count
     unsigned long long total = 0;
-    NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, lastStream_));
+    NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, innerTotal_.get(), sizeof total, cudaMemcpyDeviceToHost, lastStream_));
     NGRID_CUDA_CHECK(cudaStreamSynchronize(lastStream_));
     innerCandidates_ = (long long)total;
     innerTotalUnread_ = false;
@@ -455,19 +456,19 @@ PairListStats PairListGpu::stats() const {
 
 void PairListGpu::prune(ConstStateView s, const SphParams& p, cudaStream_t st) {
   if (!inner()) throw std::logic_error("CUDA pair list: a prune without an inner skin");
-  stats();  // a pruning walk's count read before total_ is reused
   allocateInner();
-  NGRID_CUDA_CHECK(cudaMemsetAsync(total_.get(), 0, sizeof(unsigned long long), st));
+  NGRID_CUDA_CHECK(cudaMemsetAsync(innerTotal_.get(), 0, sizeof(unsigned long long), st));
   if (cells_) {
     pruneList<<<blocksFor(cells_, kThreads), kThreads, 0, st>>>(s, view(), cells_, innerReach2(support_, innerSkin_), p,
                                                                innerSlots_.get(), innerCount_.get(), innerRef_.get(),
-                                                               total_.get());
+                                                               innerTotal_.get());
     NGRID_CUDA_CHECK_LAUNCH("pruneList (pair list)");
   }
   unsigned long long total = 0;
-  NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, total_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
+  NGRID_CUDA_CHECK(cudaMemcpyAsync(&total, innerTotal_.get(), sizeof total, cudaMemcpyDeviceToHost, st));
   NGRID_CUDA_CHECK(cudaStreamSynchronize(st));
   innerCandidates_ = (long long)total;
+  innerTotalUnread_ = false;
   prunePending_ = false;
 }
 
@@ -499,7 +500,7 @@ std::vector<Vec4> PairListGpu::reference(cudaStream_t st) const {
 std::size_t PairListGpu::deviceBytes() const {
   return start_.bytes() + widths_.bytes() + caps_.bytes() + need_.bytes() + at_.bytes() + count_.bytes() +
          slots_.bytes() + ref_.bytes() + total_.bytes() + worst_.bytes() + bad_.bytes() + overflow_.bytes() +
-         scanTemp_.bytes() + innerCount_.bytes() + innerSlots_.bytes() + innerRef_.bytes();
+         scanTemp_.bytes() + innerCount_.bytes() + innerSlots_.bytes() + innerRef_.bytes() + innerTotal_.bytes();
 }
 
 }  // namespace ngrid::cuda

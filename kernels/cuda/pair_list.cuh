@@ -87,6 +87,7 @@ class PairListGpu {
   DeviceArray<std::uint32_t> innerCount_;  // per cell, the inner list's
   DeviceArray<std::uint32_t> innerSlots_;  // the inner list's candidates, in the list's slots
   DeviceArray<Vec4> innerRef_;             // per cell, its position at the prune
+  DeviceArray<unsigned long long> innerTotal_;  // the last prune's candidates (its own: a build reuses total_)
   DeviceArray<std::uint64_t> start_;       // per group, the total at [groups]
   DeviceArray<std::uint64_t> widths_;      // per group, 32 times its longest list
   DeviceArray<std::uint64_t> caps_;        // per group, the one-pass build's slots
