@@ -159,6 +159,13 @@ NGRID_HD std::uint32_t forEachListCandidate(ConstStateView s, std::size_t c, con
   return n;
 }
 
+// The inner list's test of a listed candidate at b for the particle at a: closer than its reach (reach2
+// squared), for pruneCandidates and the pruning walk alike, so that both keep the same candidates.
+NGRID_HD bool withinInnerReach(const Vec4& pa, const Vec4& pb, float reach2) {
+  const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
+  return dx * dx + dy * dy + dz * dz < reach2;
+}
+
 // The interaction of the particle in cell c with its listed neighbours (the walk of both backends; the
 // same pair terms in the same order as interactionCell over ListNeighbours, so the same bits): one
 // loop for fluid and boundary particles, so that a warp holding both runs it once; each neighbour's
@@ -235,13 +242,10 @@ NGRID_HD std::uint32_t listedInteractionCell(ConstStateView src, Vec4* res, cons
         pb = src.posp[e & kListCell];
         vb = src.veld[e & kListCell];
       }
-      if (Prune) {
-        const float dx = pa.x - pk.x, dy = pa.y - pk.y, dz = pa.z - pk.z;
-        if (dx * dx + dy * dy + dz * dz < out.reach2) {
-          *to = ek;
-          to += kListGroup;
-          ++kept;
-        }
+      if (Prune && withinInnerReach(pa, pk, out.reach2)) {
+        *to = ek;
+        to += kListGroup;
+        ++kept;
       }
       if (aFluid) acc.addFluidPair(pa, va, pk, vk, (ek & kListBoundary) != 0, p);
       else acc.addBoundaryPair(pa, va, pk, vk, p);
@@ -272,9 +276,7 @@ NGRID_HD std::uint32_t pruneCandidates(ConstStateView s, const PairListView& out
   std::uint32_t m = 0;
   for (std::uint32_t k = 0; k < n; ++k) {
     const std::uint32_t e = from[std::size_t(kListGroup) * k];
-    const Vec4 pb = s.posp[e & kListCell];
-    const float dx = pa.x - pb.x, dy = pa.y - pb.y, dz = pa.z - pb.z;
-    if (dx * dx + dy * dy + dz * dz < reach2) to[std::size_t(kListGroup) * m++] = e;
+    if (withinInnerReach(pa, s.posp[e & kListCell], reach2)) to[std::size_t(kListGroup) * m++] = e;
   }
   return m;
 }

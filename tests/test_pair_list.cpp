@@ -49,6 +49,19 @@ struct FreshList {
   }
 };
 
+// The first two fluid particles (cell indices) farther apart than lo and closer than hi, or
+// (s.size(), s.size()) when none are.
+std::pair<std::size_t, std::size_t> fluidPairBetween(const HostState& s, const SphParams& p, float lo, float hi) {
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      if (!isFluid(s.id[i], p) || !isFluid(s.id[j], p)) continue;
+      const float dx = s.posp[j].x - s.posp[i].x, dy = s.posp[j].y - s.posp[i].y, dz = s.posp[j].z - s.posp[i].z;
+      const float r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (r > lo && r < hi) return {i, j};
+    }
+  return {s.size(), s.size()};
+}
+
 struct Walked {
   long walked = 0;  // steps whose interaction walked a list built before
   PairListCounters counters;
@@ -144,18 +157,7 @@ TEST(PairList, AListKeptPastItsRuleMissesPairs) {
   // Two fluid particles beyond the list's reach, a little: a moves toward b until they are within
   // the support.
   const float reach = p.h * (1.0f + sim.gridSearch().listSkin);
-  std::size_t a = s.size(), b = s.size();
-  for (std::size_t i = 0; i < s.size() && a == s.size(); ++i)
-    for (std::size_t j = 0; j < s.size(); ++j) {
-      if (!isFluid(s.id[i], p) || !isFluid(s.id[j], p)) continue;
-      const float dx = s.posp[j].x - s.posp[i].x, dy = s.posp[j].y - s.posp[i].y, dz = s.posp[j].z - s.posp[i].z;
-      const float r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (r > reach * 1.01f && r < reach * 1.2f) {
-        a = i;
-        b = j;
-        break;
-      }
-    }
+  const auto [a, b] = fluidPairBetween(s, p, reach * 1.01f, reach * 1.2f);
   ASSERT_LT(a, s.size()) << "no pair just beyond the list's reach";
   const Vec4 pa = s.posp[a], pb = s.posp[b];
   const float dx = pb.x - pa.x, dy = pb.y - pa.y, dz = pb.z - pa.z, r = std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -192,19 +194,8 @@ TEST(PairList, AnInnerListKeptPastItsRuleMissesPairs) {
   std::sort(fresh.begin(), fresh.end());
   ASSERT_TRUE(fresh == brutePairs(s, p));
   // Two fluid particles between the inner reach and the list's: a moves toward b into the support.
-  const float inner = p.h * (1.0f + innerSkin), reach = p.h * (1.0f + skin);
-  std::size_t a = s.size(), b = s.size();
-  for (std::size_t i = 0; i < s.size() && a == s.size(); ++i)
-    for (std::size_t j = 0; j < s.size(); ++j) {
-      if (!isFluid(s.id[i], p) || !isFluid(s.id[j], p)) continue;
-      const float dx = s.posp[j].x - s.posp[i].x, dy = s.posp[j].y - s.posp[i].y, dz = s.posp[j].z - s.posp[i].z;
-      const float r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (r > inner * 1.003f && r < inner * 1.025f) {
-        a = i;
-        b = j;
-        break;
-      }
-    }
+  const float inner = p.h * (1.0f + innerSkin);
+  const auto [a, b] = fluidPairBetween(s, p, inner * 1.003f, inner * 1.025f);
   ASSERT_LT(a, s.size()) << "no pair just beyond the inner reach";
   // Both move toward each other into the support, each by less than half the list's skin.
   const Vec4 pa = s.posp[a], pb = s.posp[b];

@@ -145,8 +145,6 @@ __global__ void refillOverflowing(ConstStateView s, PairListView l, std::size_t 
   fillCounted(s, l, i, i < cells, warp, nx, spec, entries, binStart, p, slots, bad, 2);
 }
 
-// gpu.list_walk = "plain": the shared cell update over the list (two loops, fluid and boundary, an id
-// read a neighbour); kept to measure the fused walk against.
 // Where the prefetch walk of the list also prunes the inner list (listedInteractionCell<false, true>).
 struct PruneTargets {
   std::uint32_t* slots = nullptr;  // the inner list's candidates
@@ -156,6 +154,8 @@ struct PruneTargets {
   unsigned long long* total = nullptr;  // the inner list's candidates, summed
 };
 
+// gpu.list_walk = "plain": the shared cell update over the list (two loops, fluid and boundary, an id
+// read a neighbour); kept to measure the fused walk against.
 __global__ void interactListedPlain(ConstStateView src, Vec4* res, PairListView l, std::size_t c0, std::size_t c1,
                                     SphParams p, unsigned* maxima, PruneTargets) {
   __shared__ float scratch[kMaximaScratchFloats];

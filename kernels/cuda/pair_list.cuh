@@ -81,7 +81,7 @@ class PairListGpu {
   void allocateInner();
   float innerSkin_ = 0, support_ = 0;
   bool prunePending_ = false;
-  mutable bool innerTotalUnread_ = false;  // total_ holds a pruning walk's count, not yet read
+  mutable bool innerTotalUnread_ = false;  // innerTotal_ holds a pruning walk's count, not yet read
   mutable long long innerCandidates_ = 0;
   cudaStream_t lastStream_ = nullptr;
   DeviceArray<std::uint32_t> innerCount_;  // per cell, the inner list's
