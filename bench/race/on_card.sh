@@ -17,6 +17,8 @@
 #   valid   SPHERIC 2 at each of VALID_DPS (default 0.02) with each of VALID_SEARCHES (default "grid
 #           uniform"; grid-X, gridk-X too), the whole 6 s or VALID_END s, VALID_SETS added to ngrid's options
 #           (validation/run.sh spheric2; probes, summary, result JSON kept)
+#   dsphvalid DualSPHysics 5.4 on SPHERIC 2 at each of DSPH_VALID_DPS (default 0.02), wall DSPH_VALID_WALL
+#           (default dbc), to DSPH_VALID_END s (default 6): validation/spheric2/dsph/run_case.sh
 # Carry .device and .peer (../shared/peer); run bench/race/stamp_commit.sh here first, so that the
 # builds record the commit. Logs go under $OUT, the table last.
 set -u
@@ -125,6 +127,16 @@ for ph in $phases; do
           # What comes back is small: the checkpoints and snapshots stay here (named in the log).
           find $d -type f -size +4M -printf 'left on the card: %p (%s bytes)\n' -delete >>$d/ngrid.log
         done
+      done
+      ;;
+    dsphvalid)
+      for dp in ${DSPH_VALID_DPS:-0.02}; do
+        (( $(left) > 60 )) || break
+        d=$O/dsph_spheric2_dp${dp}_${DSPH_VALID_WALL:-dbc}
+        bash "$root/validation/spheric2/dsph/run_case.sh" $dp ${DSPH_VALID_WALL:-dbc} ${DSPH_VALID_END:-6} $d \
+          $(( $(left) - 30 )) >$d.log 2>&1
+        note "dsph spheric2 dp $dp: rc=$? $(tail -1 $d.log)"
+        gzip -f $d/case/data/Gauges*.csv 2>/dev/null
       done
       ;;
   esac

@@ -237,6 +237,121 @@ def spheric2_scene_offset_follows_dp():
     assert p.returncode == 2
 
 
+DSPH = os.path.join(VAL, "spheric2", "dsph")
+
+
+def dsph_case(dp, wall="dbc", end=6.0):
+    d = tempfile.mkdtemp(dir=TMP)
+    xml, pj = os.path.join(d, "S2_Def.xml"), os.path.join(d, "probes.json")
+    subprocess.run([PY, os.path.join(DSPH, "make_case.py"), "--dp", str(dp), "--wall", wall, "--end", str(end),
+                    "--out", xml, "--probes-json", pj], check=True)
+    import xml.etree.ElementTree as ET
+    with open(pj) as f:
+        return d, ET.parse(xml).getroot(), json.load(f)
+
+
+@test
+def dsph_case_matches_the_scene():
+    """The peer's case: DualSPHysics' parameters are ngrid's scene's, its gauges stand at the probes."""
+    d, root, cfg = dsph_case(0.01)
+    par = {e.get("key"): e.get("value") for e in root.iter("parameter")}
+    assert par["Boundary"] == "1" and par["StepAlgorithm"] == "1" and par["Kernel"] == "2", par
+    assert par["Visco"] == "0.01" and par["DensityDT"] == "2" and par["DensityDTvalue"] == "0.1", par
+    assert par["RhopOutMin"] == "700" and par["RhopOutMax"] == "1300" and par["TimeMax"] == "6", par
+    assert root.find(".//coefsound").get("value") == "20" and root.find(".//coefh").get("value") == "1.0"
+    assert root.find(".//hswl").get("value") == "0.55"
+    swl = {e.get("name"): float(e.find("point0").get("x")) for e in root.iter("swl")}
+    assert swl == {"H1": 0.496, "H2": 0.992, "H3": 1.488, "H4": 2.638}, swl
+    # the box on GenCase's lattice (dp 0.01: the front face 0.8245 rounds to 0.82), P1 1.5 h off it
+    box_hi = cfg["box"][1]
+    assert abs(box_hi[0] - 0.82) < 1e-12 and abs(box_hi[2] - 0.16) < 1e-12, cfg["box"]
+    h = 3 ** 0.5 * 0.01
+    assert abs(cfg["probes"]["P1"][0] - (0.82 + 1.5 * h)) < 1e-9 and cfg["probes"]["P1"][2] == 0.021
+    assert abs(cfg["probes"]["P1_near"][0] - 0.825) < 1e-9
+    assert abs(cfg["probes"]["P8"][0] - (0.82 - 0.141)) < 1e-9
+    assert abs(cfg["probes"]["P5"][2] - (0.16 + 1.5 * h)) < 1e-9
+    front = [m for m in root.iter("mesh") if m.get("name") == "Front"][0]
+    assert abs(float(front.find("point").get("x")) - cfg["probes"]["P1"][0]) < 1e-7
+    assert front.find("vec1").get("z") == "1" and front.find("size1").get("distpt") == "0.04"
+    d2, root2, _ = dsph_case(0.02, "mdbc")
+    par2 = {e.get("key"): e.get("value") for e in root2.iter("parameter")}
+    assert par2["Boundary"] == "2" and par2["StepAlgorithm"] == "2" and root2.find(".//normals") is not None
+    p = subprocess.run([PY, os.path.join(DSPH, "make_case.py"), "--dp", "0.5", "--out", os.path.join(d, "x_Def.xml")],
+                       capture_output=True)
+    assert p.returncode == 2 and not os.path.exists(os.path.join(d, "x_Def.xml"))
+
+
+def write_dsph_gauges(folder, times, swl, rho_front, rho_top, finished=True):
+    os.makedirs(folder, exist_ok=True)
+    for n, z in swl.items():
+        with open(os.path.join(folder, f"GaugesSWL_{n}.csv"), "w") as f:
+            f.write("time [s];swlx [m];swly [m];swlz [m];pos0x [m];pos0y [m];pos0z [m];pos2x [m];pos2y [m];pos2z [m]\n")
+            for t, v in zip(times, z):
+                f.write(f"{t:.6f};0.5;0.5;{v:g};0.5;0.5;0;0.5;0.5;1\n")
+    for suffix in ("", "_near"):
+        for name, rho in (("Front", rho_front), ("Top", rho_top)):
+            with open(os.path.join(folder, f"GaugesMesh_{name}{suffix}_Rhop.csv"), "w") as f:
+                f.write("Format;DataName;DataUnits\nJMeshTDatas-200817;Rhop; [kg/m^3]\n")
+                f.write("time [s];v(0:0:0);v(1:0:0);v(2:0:0);v(3:0:0)\n")
+                for t, r in zip(times, rho):
+                    f.write(f"  {t:.12E};" + ";".join(f"  {v:.7E}" for v in r) + "\n")
+    with open(os.path.join(folder, "Run.out"), "w") as f:
+        f.write("DualSPHysics5 v5.4.355 (test)\nCaseNp=1,000\nCaseNbound=400\nCaseNfluid=600\nCteB=308314.3\n"
+                f"Cs0=46.45\nTimeMax={times[-1]}\nExcluded particles...............: 3\n"
+                "Steps of simulation..............: 1,234\nSimulation Runtime...............: 12.5 sec.\n"
+                + ("Finished execution (code=0).\n" if finished else ""))
+
+
+@test
+def dsph_gauges_become_probes():
+    """Tait's pressure of the gauges' density, 0 where they read no fluid; a run cut short is 'stopped'."""
+    d, _, _ = dsph_case(0.02, end=0.003)
+    times = [0.0, 0.001, 0.002, 0.003]
+    swl = {n: [0.1 * k, 0.1 * k, 0.1 * k, 0.1 * k] for k, n in enumerate(["H1", "H2", "H3", "H4"], 1)}
+    front = [[0, 0, 0, 0], [1000, 1001, 0, 0], [1010, 999, 0, 0], [1000, 1000, 1000, 1000]]
+    top = [[0, 0, 0, 0]] * 4
+    write_dsph_gauges(os.path.join(d, "data"), times, swl, front, top)
+    run = os.path.join(d, "run")
+    subprocess.run([PY, os.path.join(DSPH, "gauges_to_probes.py"), "--dsph-out", os.path.join(d, "data"),
+                    "--probes-json", os.path.join(d, "probes.json"), "--out", run], check=True, capture_output=True)
+    names, ts, sim = vlib.read_probes_csv(os.path.join(run, "probes.csv"))
+    assert names == ["H1", "H2", "H3", "H4"] + [f"P{k}" for k in range(1, 9)] and list(ts) == times
+    b = 308314.3
+    assert sim["H3"][2] == 0.3 and sim["P1"][0] == 0 and sim["P3"][1] == 0
+    assert abs(sim["P1"][2] - b * (1.01 ** 7 - 1)) < 1e-3 * b * 0.07, sim["P1"][2]
+    assert abs(sim["P2"][1] - b * (1.001 ** 7 - 1)) < 1.0 and sim["P2"][2] < 0
+    with open(os.path.join(run, "summary.json")) as f:
+        s = json.load(f)
+    assert s["status"] == "completed" and s["fluid_particles"] == 600 and s["steps"] == 1234
+    assert s["excluded_particles"] == 3 and s["physics"]["spacing"] == 0.02 and s["wall_time_s"] == 12.5
+    # compare.py reads the converted run
+    out = os.path.join(d, "cmp")
+    subprocess.run([PY, os.path.join(VAL, "spheric2", "compare.py"), "--run", run, "--out", out, "--smoke"],
+                   check=True, capture_output=True)
+    assert os.path.isfile(os.path.join(out, "spheric2_result.json"))
+    # a run that did not finish is not 'completed'; a missing gauge is an input error (exit 4)
+    write_dsph_gauges(os.path.join(d, "data2"), times, swl, front, top, finished=False)
+    subprocess.run([PY, os.path.join(DSPH, "gauges_to_probes.py"), "--dsph-out", os.path.join(d, "data2"),
+                    "--probes-json", os.path.join(d, "probes.json"), "--out", run], check=True, capture_output=True)
+    with open(os.path.join(run, "summary.json")) as f:
+        assert json.load(f)["status"] == "stopped"
+    os.remove(os.path.join(d, "data2", "GaugesSWL_H2.csv"))
+    p = subprocess.run([PY, os.path.join(DSPH, "gauges_to_probes.py"), "--dsph-out", os.path.join(d, "data2"),
+                        "--probes-json", os.path.join(d, "probes.json"), "--out", run], capture_output=True, text=True)
+    assert p.returncode == 4 and "GaugesSWL_H2.csv" in p.stderr, p.stderr
+
+
+@test
+def dsph_run_case_refuses_bad_arguments():
+    sh = os.path.join(DSPH, "run_case.sh")
+    for args in ([], ["0.02", "xdbc", "6", TMP], ["0.02", "mdbc", "6", TMP]):
+        p = subprocess.run(["bash", sh] + args, capture_output=True, text=True)
+        assert p.returncode == 2, (args, p.returncode, p.stderr)
+    p = subprocess.run(["bash", sh, "0.02", "dbc", "6", os.path.join(TMP, "nopeer")], capture_output=True,
+                       text=True, env=dict(os.environ, PEER=os.path.join(TMP, "no-such-peer")))
+    assert p.returncode == 2 and "no-such-peer" in p.stderr, p.stderr
+
+
 # ------------------------------------------------------------------------------------------------
 # Still water
 
