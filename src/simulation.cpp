@@ -371,6 +371,7 @@ bool Simulation::relayOnDevice() {
   RelayoutRecord& r = relayouts_.back();
   r.fetchSeconds = secondsBetween(t0, t1);
   r.placeSeconds = secondsBetween(t1, Clock::now());
+  r.onDevice = true;
   return true;
 }
 

@@ -33,6 +33,9 @@ struct RelayoutRecord {
   // onto the ranks and loading it (the halo re-layout's; 0 where not measured). On the device
   // (gpu.relayout_on_device): fetch the active positions for the dims, place the whole placement.
   double fetchSeconds = 0, placeSeconds = 0, loadSeconds = 0;
+  // Laid on the card (gpu.relayout_on_device); false: on the host, where the card declined (the new
+  // grid outgrew its buffers, or the placement's scratch did not fit) or does not lay.
+  bool onDevice = false;
 };
 
 // A placement of the slab cuts (ngrid run --balance), for summary.json.

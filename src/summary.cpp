@@ -108,6 +108,7 @@ nlohmann::json simulationJson(Simulation& sim) {
                          {"recall_after", r.recallAfter},
                          {"method", r.method},
                          {"accepted", r.accepted},
+                         {"on_device", r.onDevice},
                          {"host_seconds", {{"fetch", r.fetchSeconds}, {"place", r.placeSeconds}, {"load", r.loadSeconds}}}});
   const GridDims g = sim.dims();
   nlohmann::json j = {

@@ -145,14 +145,28 @@ TEST_F(GpuRelayout, OneRankReLaysOnTheDeviceAsOnTheHost) {
   }
   ASSERT_GE(records[0].size(), 2u) << "the run did not re-lay: the test shows nothing";
   ASSERT_EQ(records[0].size(), records[1].size());
+  // The card lays where the new grid fits the buffers it has (the largest grid loaded so far) and
+  // declines to the host where it outgrows them; the host's run lays every one on the host.
+  std::size_t buffers = records[0].front().from.cells();  // the first grid's, loaded at the start
+  int onDevice = 0;
   for (std::size_t i = 0; i < records[0].size(); ++i) {
-    // Each took its own path: the host's loads the state (its seconds counted), the device's loads none.
-    EXPECT_EQ(records[0][i].loadSeconds, 0.0);
-    EXPECT_GT(records[1][i].loadSeconds, 0.0);
-    EXPECT_EQ(records[0][i].reason, "halo");
-    EXPECT_EQ(records[0][i].step, records[1][i].step);
-    EXPECT_EQ(records[0][i].to, records[1][i].to);
+    const RelayoutRecord &dev = records[0][i], &host = records[1][i];
+    const bool fits = dev.to.cells() <= buffers;
+    EXPECT_EQ(dev.onDevice, fits) << "re-layout " << i << " to " << dev.to.cells() << " cells, buffers "
+                                  << buffers;
+    if (dev.onDevice) {
+      ++onDevice;
+      EXPECT_EQ(dev.loadSeconds, 0.0);  // nothing loaded from the host
+    } else {
+      buffers = std::max(buffers, dev.to.cells());
+    }
+    EXPECT_FALSE(host.onDevice);
+    EXPECT_GT(host.loadSeconds, 0.0);
+    EXPECT_EQ(dev.reason, "halo");
+    EXPECT_EQ(dev.step, host.step);
+    EXPECT_EQ(dev.to, host.to);
   }
+  EXPECT_GE(onDevice, 1) << "no re-layout ran on the card: the test shows nothing";
   EXPECT_SAME_STATE(states[0], states[1]);
 }
 
