@@ -127,15 +127,25 @@ def check_height_labels(exp):
     return arrivals
 
 
-def compare(run_dir, scene_path, exp_path, dp=None, smoke=False):
+def compare(run_dir, scene_path, exp_path, dp=None, smoke=False, until=None):
     exp = load_experiment(exp_path)
     summary = vlib.read_summary(os.path.join(run_dir, "summary.json"))
     names, ts, sim = vlib.read_probes_csv(os.path.join(run_dir, "probes.csv"))
+    cut_note = None
+    if until is not None:
+        # Runs of several lengths compared over the window they share: the samples after `until`
+        # are left out, as if the run had stopped there.
+        keep = ts <= until + 1e-9
+        if not keep.any():
+            raise vlib.InputError(f"{run_dir}/probes.csv: no sample at or before --until {until} s")
+        if not keep.all():
+            cut_note = f"the probes are cut at --until {until} s (of {float(ts[-1]):.4f} s)"
+        ts, sim = ts[keep], {n: v[keep] for n, v in sim.items()}
     scene = vlib.load_toml(scene_path) if scene_path else {}
     missing = [n for n in HEIGHTS + PRESSURES if n not in sim]
     if missing:
         raise vlib.InputError(f"{run_dir}/probes.csv: no column for {missing} (has {names})")
-    notes = []
+    notes = [cut_note] if cut_note else []
     scene_order = list(vlib.probe_positions(scene).keys())
     if scene_order and scene_order != names:
         notes.append(f"probes.csv column order {names} differs from the scene's probe order {scene_order}")
@@ -355,10 +365,12 @@ def main(argv=None):
     ap.add_argument("--smoke", action="store_true", help="CI mode: compute and write, do not apply the targets")
     ap.add_argument("--engine", help="the engine's version line (recorded in the JSON)")
     ap.add_argument("--command", help="the command that made the run (recorded in the JSON)")
+    ap.add_argument("--until", type=float, help="compare over [0, UNTIL] s only (runs of several lengths "
+                    "over the window they share); the full-window check then fails")
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
     try:
-        res, exp, ts, sim = compare(a.run, a.scene, a.exp, a.dp, a.smoke)
+        res, exp, ts, sim = compare(a.run, a.scene, a.exp, a.dp, a.smoke, a.until)
     except DataLabelError as e:
         print(f"spheric2: DATA LABEL CHECK FAILED: {e}", file=sys.stderr)
         return 5
