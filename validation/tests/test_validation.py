@@ -275,7 +275,7 @@ def dsph_case_matches_the_scene():
     assert front.find("vec1").get("z") == "1" and front.find("size1").get("distpt") == "0.04"
     d2, root2, _ = dsph_case(0.02, "mdbc")
     par2 = {e.get("key"): e.get("value") for e in root2.iter("parameter")}
-    assert par2["Boundary"] == "2" and par2["StepAlgorithm"] == "2" and root2.find(".//normals") is not None
+    assert par2["Boundary"] == "2" and par2["StepAlgorithm"] == "2" and par2["SlipMode"] == "1"
     p = subprocess.run([PY, os.path.join(DSPH, "make_case.py"), "--dp", "0.5", "--out", os.path.join(d, "x_Def.xml")],
                        capture_output=True)
     assert p.returncode == 2 and not os.path.exists(os.path.join(d, "x_Def.xml"))
@@ -344,7 +344,7 @@ def dsph_gauges_become_probes():
 @test
 def dsph_run_case_refuses_bad_arguments():
     sh = os.path.join(DSPH, "run_case.sh")
-    for args in ([], ["0.02", "xdbc", "6", TMP], ["0.02", "mdbc", "6", TMP]):
+    for args in ([], ["0.02", "xdbc", "6", TMP], ["0.5", "mdbc", "6", TMP]):
         p = subprocess.run(["bash", sh] + args, capture_output=True, text=True)
         assert p.returncode == 2, (args, p.returncode, p.stderr)
     p = subprocess.run(["bash", sh, "0.02", "dbc", "6", os.path.join(TMP, "nopeer")], capture_output=True,

@@ -18,8 +18,10 @@ viscosity 0.01 on fluid and walls, Fourtakas density diffusion 0.1 off beside a 
 CFL 0.2, RhopOut 700 / 1300, a hydrostatic start (rhopgradient 2), no shifting.
   --wall dbc:  Boundary 1 (DBC), Verlet with an Euler step every 40 (ngrid's default integrator).
   --wall mdbc: Boundary 2 (mDBC, English et al. 2022), SlipMode 1, symplectic, as DualSPHysics 5.4's
-               mDBC example of this case runs it; normals from the walls' geometry half a dp outside
-               the fluid (GenCase's <normals>, the example's "GeometryForNormals").
+               mDBC example of this case runs it. The walls' normals are not in this file: GenCase 5.0
+               cannot put them where DualSPHysics 5.4 reads them; add_normals.py adds them to the case
+               GenCase writes (the surfaces half a dp outside the walls' first layers, as the example's
+               "GeometryForNormals" draws them).
 
 Gauges (DualSPHysics' JGaugeSystem, every 1 ms):
   H1-H4: `swl` on the vertical line at (x, 0.5) from z = 0 to 1: the free surface where the fluid's
@@ -140,32 +142,7 @@ def case_xml(dp, wall, end, probes, box_lo, box_hi):
     L.append('                <pointmax x="%s" y="%s" z="%s" />' % tuple(f(c + pad) for c in tank_hi))
     L.append('            </definition>')
     L.append('            <commands>')
-    if mdbc:
-        # The walls' surfaces half a dp outside the fluid, for the normals (as the example does).
-        hd = 0.5 * dp
-        L.append('                <list name="Normals">')
-        L.append('                    <setactive drawpoints="0" drawshapes="1" />')
-        L.append('                    <setshapemode>actual | bound</setshapemode>')
-        L.append('                    <setmkbound mk="0" />')
-        L.append('                    <setnormalinvert invert="true" />')
-        L.append('                    <drawbox>')
-        L.append('                        <boxfill>bottom | left | right | front | back</boxfill>')
-        L.append('                        <point x="%s" y="%s" z="%s" />' % tuple(f(c + hd) for c in tank_lo))
-        L.append('                        <size x="%s" y="%s" z="%s" />' % tuple(f(tank_hi[a] - tank_lo[a] - 2 * hd) for a in range(3)))
-        L.append('                    </drawbox>')
-        L.append('                    <setnormalinvert invert="false" />')
-        L.append('                    <setmkbound mk="1" />')
-        L.append('                    <drawbox>')
-        L.append('                        <boxfill>top | left | right | front | back</boxfill>')
-        L.append('                        <point x="%s" y="%s" z="%s" />' % (f(box_lo[0] - hd), f(box_lo[1] - hd), f(box_lo[2] + hd)))
-        L.append('                        <size x="%s" y="%s" z="%s" />' % (f(box_hi[0] - box_lo[0] + 2 * hd), f(box_hi[1] - box_lo[1] + 2 * hd), f(box_hi[2] - box_lo[2])))
-        L.append('                    </drawbox>')
-        L.append('                    <shapeout file="hdp" />')
-        L.append('                    <resetdraw />')
-        L.append('                </list>')
     L.append('                <mainlist>')
-    if mdbc:
-        L.append('                    <runlist name="Normals" />')
     L.append('                    <setshapemode>dp | bound</setshapemode>')
     L.append('                    <setdrawmode mode="full" />')
     L.append('                    <setmkbound mk="0" />')
@@ -193,12 +170,6 @@ def case_xml(dp, wall, end, probes, box_lo, box_hi):
     L.append('                </mainlist>')
     L.append('            </commands>')
     L.append('        </geometry>')
-    if mdbc:
-        # GenCase 5.0's form (5.4's GenCase wraps these two in <norgeometry>).
-        L.append('        <normals active="true">')
-        L.append('            <geometryfile file="[CaseName]_hdp_Actual.vtk" />')
-        L.append('            <distanceh v="2.0" />')
-        L.append('        </normals>')
     L.append('    </casedef>')
     L.append('    <execution>')
     L += gauges_xml(dp, probes)

@@ -3,8 +3,8 @@
 #
 #   bash validation/spheric2/dsph/run_case.sh DP WALL END OUTDIR [SECONDS]
 #
-# DP the spacing (m), WALL dbc (mdbc needs GenCase 5.4's normals in the case file, which the peer's
-# GenCase 5.0 does not write: refused), END the simulated time (s), SECONDS the wall-clock limit of
+# DP the spacing (m), WALL dbc or mdbc (mDBC's wall normals added to GenCase's case by add_normals.py:
+# the peer's GenCase 5.0 cannot write them where DualSPHysics 5.4 reads them), END the simulated time (s), SECONDS the wall-clock limit of
 # the run (default 540). Needs the peer's binaries: PEER (default .peer, a copy of ../shared/peer) holds
 # bin/DualSPHysics5.4_linux64.gz and bin/GenCase_linux64.gz. Writes OUTDIR/case/ (the definition, GenCase's
 # and DualSPHysics' logs, Run.out, the gauges' CSVs) and OUTDIR/run/ (probes.csv, probes_near.csv,
@@ -14,15 +14,10 @@
 set -u
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)
 here="$root/validation/spheric2/dsph"
-usage() { echo "usage: bash validation/spheric2/dsph/run_case.sh DP dbc END OUTDIR [SECONDS]" >&2; exit 2; }
+usage() { echo "usage: bash validation/spheric2/dsph/run_case.sh DP dbc|mdbc END OUTDIR [SECONDS]" >&2; exit 2; }
 [[ $# -ge 4 ]] || usage
 dp=$1 wall=$2 end=$3 out=$4 limit=${5:-540}
 [[ $wall == dbc || $wall == mdbc ]] || { echo "run_case.sh: WALL must be dbc or mdbc, got '$wall'" >&2; exit 2; }
-if [[ $wall == mdbc ]]; then
-  echo "run_case.sh: mdbc is not available: DualSPHysics 5.4 reads mDBC's normals from the case file" \
-       "(array BoundNor), which only GenCase 5.4.350 or later writes; the peer's GenCase is 5.0.185" >&2
-  exit 2
-fi
 peer=${PEER:-$root/.peer}
 for f in DualSPHysics5.4_linux64 GenCase_linux64; do
   [[ -s $peer/bin/$f.gz ]] || { echo "run_case.sh: no $peer/bin/$f.gz (copy ../shared/peer to .peer and carry it)" >&2; exit 2; }
@@ -38,6 +33,10 @@ python3 "$here/make_case.py" --dp "$dp" --wall "$wall" --end "$end" --out "$c/S2
 t0=$(date +%s)
 (cd "$c" && "$out/bin/GenCase_linux64" S2_Def data/S2 -save:-vtkcells >gencase.log 2>&1) ||
   { echo "run_case.sh: GenCase failed (tail of $c/gencase.log):" >&2; tail -5 "$c/gencase.log" >&2; exit 3; }
+if [[ $wall == mdbc ]]; then
+  python3 "$here/add_normals.py" "$c/data/S2.bi4" --probes-json "$c/probes.json" >"$c/normals.log" 2>&1 ||
+    { echo "run_case.sh: add_normals.py failed:" >&2; cat "$c/normals.log" >&2; exit 3; }
+fi
 t1=$(date +%s)
 rc=0
 # -cellmode:h: DualSPHysics' fastest cells (the race's); -sv:none: no particle files, the gauges write
