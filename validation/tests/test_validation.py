@@ -342,6 +342,53 @@ def dsph_gauges_become_probes():
 
 
 @test
+def dsph_normals_mirror_each_wall_particle():
+    """add_normals.py: a particle's ghost node is its mirror across the surface half a dp outside the walls'
+    first layer (faces, an edge of the tank, the box's top); the file round-trips through jbinary.py."""
+    sys.path.insert(0, DSPH)
+    import jbinary
+    import struct
+    dp = 0.02
+    d, _, cfg = dsph_case(dp)
+    bx0, bx1 = cfg["box"]
+    bound = [(1.0, 0.5, 0.0),             # the floor's first layer: up by dp
+             (2.0, 0.5, -dp),             # its second: up by 3 dp
+             (3.22, 0.5, 0.5),            # the x+ wall's first layer: back by dp
+             (3.22 + dp, 0.0, 0.0),       # a corner of the x+ wall, the y- wall and the floor, one layer out
+             (0.0, 0.5, 0.3),             # the far wall x = 0, with no fluid beside it
+             (0.75, 0.5, bx1[2]),         # the box's top layer: up by dp
+             (bx1[0] - dp, 0.5, 0.08)]    # the box's front face, second layer: forward by 3 dp
+    fluid = [(2.0, dp, dp), (3.22 - dp, 1.0 - dp, 0.5)]
+    pos = bound + fluid
+    part = jbinary.Item()
+    part.name = b"PART_0000"
+    part.values = b"v" * 7
+    part.arrays = [jbinary.Array(b"Idp", 0, 8, len(pos), struct.pack("<%dI" % len(pos), *range(len(pos)))),
+                   jbinary.Array(b"Posd", 0, 23, len(pos), b"".join(struct.pack("<3d", *p) for p in pos))]
+    root = jbinary.Item()
+    root.name, root.values, root.items = b"JPartDataBi4", b"head values", [part]
+    head = (b"#FileJBD JPartDataBi4").ljust(59, b" ") + b"\n" + bytes(4)
+    bi4 = os.path.join(d, "S2.bi4")
+    jbinary.save(bi4, head, root)
+    h2, r2 = jbinary.load(bi4)
+    assert h2 == head and jbinary.item_bytes(r2, False) == jbinary.item_bytes(root, False)
+    with open(os.path.join(d, "S2.out"), "w") as f:
+        f.write(f"Total particles: {len(pos)} (bound={len(bound)} (fx={len(bound)} mv=0 ft=0) fluid={len(fluid)})\n")
+    subprocess.run([PY, os.path.join(DSPH, "add_normals.py"), bi4, "--probes-json", os.path.join(d, "probes.json")],
+                   check=True, capture_output=True)
+    _, r3 = jbinary.load(bi4)
+    nor = r3.find(b"PART_0000").array(b"BoundNor")
+    assert nor is not None and nor.type == 22 and nor.count == len(bound)
+    got = [struct.unpack_from("<3f", nor.data, 12 * i) for i in range(len(bound))]
+    want = [(0, 0, dp), (0, 0, 3 * dp), (-dp, 0, 0), (-3 * dp, dp, dp), (dp, 0, 0), (0, 0, dp), (3 * dp, 0, 0)]
+    for g, w, p in zip(got, want, bound):
+        assert all(abs(a - b) < 1e-6 for a, b in zip(g, w)), (p, g, w)
+    p = subprocess.run([PY, os.path.join(DSPH, "add_normals.py"), bi4, "--probes-json", os.path.join(d, "probes.json")],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and "already" in p.stderr, p.stderr
+
+
+@test
 def dsph_run_case_refuses_bad_arguments():
     sh = os.path.join(DSPH, "run_case.sh")
     for args in ([], ["0.02", "xdbc", "6", TMP], ["0.5", "mdbc", "6", TMP]):

@@ -26,20 +26,16 @@ import jbinary
 TANK = ((0.0, 0.0, 0.0), (3.22, 1.0, 1.0))
 
 
-def nearest(values, target):
-    return min(values, key=lambda v: abs(v - target))
-
-
 def normals(pos, nbound, dp, box_lo, box_hi):
     bound, fluid = pos[:nbound], pos[nbound:]
-    axes = [sorted({round(p[a], 9) for p in bound}) for a in range(3)]
     # The tank's surfaces half a dp outside the fluid's first layer where the column touches a wall
     # (x+, y-, y+, the floor: the fluid fills the column from dp off the walls' first layers), and
     # half a dp inside x = 0, a lattice plane (pointref at the origin), where it does not.
     lo = [0.5 * dp, min(p[1] for p in fluid) - 0.5 * dp, min(p[2] for p in fluid) - 0.5 * dp]
     hi = [max(p[0] for p in fluid) + 0.5 * dp, max(p[1] for p in fluid) + 0.5 * dp, float("inf")]
-    blo = [nearest(axes[a], box_lo[a]) - 0.5 * dp for a in range(3)]
-    bhi = [nearest(axes[a], box_hi[a]) + 0.5 * dp for a in range(3)]
+    # the obstacle as make_case.py laid it, on GenCase's lattice: its first layers' coordinates
+    blo = [box_lo[a] - 0.5 * dp for a in range(3)]
+    bhi = [box_hi[a] + 0.5 * dp for a in range(3)]
     shell = 3.0 * dp  # the obstacle's three layers, from its surfaces at dp / 2 outside the first
     out, nbox = [], 0
     for p in bound:

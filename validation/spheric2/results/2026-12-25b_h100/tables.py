@@ -5,7 +5,8 @@
 
 ngrid (the default search) and DualSPHysics 5.4 (DBC, the same physics: dsph/make_case.py) on SPHERIC 2
 at dp 0.02, 0.01 and 0.007, every figure over the window all of them cover, [0, 1.5] s (dp 0.007 ran to
-1.5 s), then the 6 s runs at 0.02 and 0.01 over [0, 6] s, then the wall clocks.
+1.5 s), then the 6 s runs at 0.02 and 0.01 over [0, 6] s, then the wall clocks. The last row: DualSPHysics with mDBC (Boundary 2, SlipMode 1, symplectic; the
+walls' normals from dsph/add_normals.py), dp 0.02 only (call 5).
 """
 import json
 import os
@@ -22,7 +23,8 @@ RUNS = [("ngrid", 0.02, os.path.join(PREV, "dp0.02_grid", "run")),
         ("ngrid", 0.007, os.path.join(HERE, "dp0.007_grid_1.5s", "run")),
         ("DualSPHysics", 0.02, os.path.join(HERE, "dsph_dp0.02_dbc", "run")),
         ("DualSPHysics", 0.01, os.path.join(HERE, "dsph_dp0.01_dbc", "run")),
-        ("DualSPHysics", 0.007, os.path.join(HERE, "dsph_dp0.007_dbc_1.5s", "run"))]
+        ("DualSPHysics", 0.007, os.path.join(HERE, "dsph_dp0.007_dbc_1.5s", "run")),
+        ("DualSPHysics mDBC", 0.02, os.path.join(HERE, "dsph_dp0.02_mdbc", "run"))]
 
 
 def fmt(v, spec):
