@@ -111,6 +111,18 @@ def gauges_xml(dp, probes):
     return out
 
 
+def wall_box(mk, faces, lo, hi, outward):
+    """GenCase's boundary particles on the faces of [lo, hi], LAYERS deep (outward +1 or inward -1)."""
+    pad = " " * 20
+    return [pad + '<setmkbound mk="%d" />' % mk,
+            pad + '<drawbox>',
+            pad + '    <boxfill>%s</boxfill>' % faces,
+            pad + '    <point x="%s" y="%s" z="%s" />' % tuple(f(c) for c in lo),
+            pad + '    <size x="%s" y="%s" z="%s" />' % tuple(f(hi[a] - lo[a]) for a in range(3)),
+            pad + '    <layers vdp="%s" />' % ",".join(str(outward * k) for k in range(LAYERS)),
+            pad + '</drawbox>']
+
+
 def case_xml(dp, wall, end, probes, box_lo, box_hi):
     mdbc = wall == "mdbc"
     tank_lo, tank_hi = TANK
@@ -145,20 +157,9 @@ def case_xml(dp, wall, end, probes, box_lo, box_hi):
     L.append('                <mainlist>')
     L.append('                    <setshapemode>dp | bound</setshapemode>')
     L.append('                    <setdrawmode mode="full" />')
-    L.append('                    <setmkbound mk="0" />')
-    L.append('                    <drawbox>')
-    L.append('                        <boxfill>bottom | left | right | front | back</boxfill>')
-    L.append('                        <point x="%s" y="%s" z="%s" />' % tuple(f(c) for c in tank_lo))
-    L.append('                        <size x="%s" y="%s" z="%s" />' % tuple(f(tank_hi[a] - tank_lo[a]) for a in range(3)))
-    L.append('                        <layers vdp="%s" />' % ",".join(str(k) for k in range(LAYERS)))
-    L.append('                    </drawbox>')
-    L.append('                    <setmkbound mk="1" />')
-    L.append('                    <drawbox>')
-    L.append('                        <boxfill>top | left | right | front | back</boxfill>')
-    L.append('                        <point x="%s" y="%s" z="%s" />' % tuple(f(c) for c in box_lo))
-    L.append('                        <size x="%s" y="%s" z="%s" />' % tuple(f(box_hi[a] - box_lo[a]) for a in range(3)))
-    L.append('                        <layers vdp="%s" />' % ",".join(str(-k) for k in range(LAYERS)))
-    L.append('                    </drawbox>')
+    # The tank's five walls, layers outward from its faces; the obstacle's five faces, layers inward.
+    L += wall_box(0, "bottom | left | right | front | back", tank_lo, tank_hi, 1)
+    L += wall_box(1, "top | left | right | front | back", box_lo, box_hi, -1)
     L.append('                    <setmkfluid mk="0" />')
     seed = tuple(0.5 * (COLUMN[0][a] + COLUMN[1][a]) for a in range(3))
     L.append('                    <fillbox x="%s" y="%s" z="%s">' % tuple(f(c) for c in seed))
