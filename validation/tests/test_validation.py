@@ -386,6 +386,24 @@ def dsph_normals_mirror_each_wall_particle():
     p = subprocess.run([PY, os.path.join(DSPH, "add_normals.py"), bi4, "--probes-json", os.path.join(d, "probes.json")],
                        capture_output=True, text=True)
     assert p.returncode == 2 and "already" in p.stderr, p.stderr
+    # count_past_walls.py: a part whose two fluid particles have moved, one under the floor's surface
+    # (dp / 2 above the first layer) by 0.3 dp, one a spacing into the box under its top; the boundary particles do not count.
+    moved = bound + [(1.0, 0.5, 0.2 * dp), (0.75, 0.5, bx1[2] - 0.5 * dp)]
+    parts = os.path.join(d, "parts")
+    os.makedirs(parts)
+    pitem = jbinary.Item()
+    pitem.name = b"PART_0001"
+    pitem.values = struct.pack("<I", 8) + b"TimeStep" + struct.pack("<i", 12) + struct.pack("<d", 0.25)
+    pitem.arrays = [jbinary.Array(b"Idp", 0, 8, len(moved), struct.pack("<%dI" % len(moved), *range(len(moved)))),
+                    jbinary.Array(b"Pos", 0, 22, len(moved), b"".join(struct.pack("<3f", *p) for p in moved))]
+    proot = jbinary.Item()
+    proot.name, proot.items = b"JPartDataBi4", [pitem]
+    jbinary.save(os.path.join(parts, "Part_0001.bi4"), head, proot)
+    # the case file without its normals again, for the surfaces (add_normals.py rewrote it)
+    jbinary.save(bi4, head, root)
+    out = subprocess.run([PY, os.path.join(DSPH, "count_past_walls.py"), bi4, parts, "--probes-json",
+                          os.path.join(d, "probes.json")], check=True, capture_output=True, text=True).stdout
+    assert "t=0.250 past a wall: 2, the deepest 1.00 dp  z- 1 box 1" in out and "most past a wall: 2" in out, out
 
 
 @test

@@ -18,6 +18,7 @@ mirrored across the nearest of them. Rewrites CASE.bi4 in place (a second run re
 
 import argparse
 import json
+import re
 import struct
 import sys
 
@@ -26,8 +27,10 @@ import jbinary
 TANK = ((0.0, 0.0, 0.0), (3.22, 1.0, 1.0))
 
 
-def normals(pos, nbound, dp, box_lo, box_hi):
-    bound, fluid = pos[:nbound], pos[nbound:]
+def surfaces(pos, nbound, dp, box_lo, box_hi):
+    """The walls' surfaces, half a dp outside their first layers: the tank's (lo, hi) and the obstacle's
+    (blo, bhi), from the particles of the case (boundary first, then the fluid at its start)."""
+    fluid = pos[nbound:]
     # The tank's surfaces half a dp outside the fluid's first layer where the column touches a wall
     # (x+, y-, y+, the floor: the fluid fills the column from dp off the walls' first layers), and
     # half a dp inside x = 0, a lattice plane (pointref at the origin), where it does not.
@@ -36,6 +39,12 @@ def normals(pos, nbound, dp, box_lo, box_hi):
     # the obstacle as make_case.py laid it, on GenCase's lattice: its first layers' coordinates
     blo = [box_lo[a] - 0.5 * dp for a in range(3)]
     bhi = [box_hi[a] + 0.5 * dp for a in range(3)]
+    return lo, hi, blo, bhi
+
+
+def normals(pos, nbound, dp, box_lo, box_hi):
+    bound = pos[:nbound]
+    lo, hi, blo, bhi = surfaces(pos, nbound, dp, box_lo, box_hi)
     shell = 3.0 * dp  # the obstacle's three layers, from its surfaces at dp / 2 outside the first
     out, nbox = [], 0
     for p in bound:
@@ -53,6 +62,24 @@ def normals(pos, nbound, dp, box_lo, box_hi):
     return out, nbox, lo, hi, blo, bhi
 
 
+def case_particles(bi4, part):
+    """The case's positions (boundary particles first, by id) and its boundary count (GenCase's .out)."""
+    posd, idp = part.array(b"Posd"), part.array(b"Idp")
+    if posd is None or idp is None or posd.type != 23 or idp.type != 8:
+        raise ValueError("no Posd (double3) and Idp (uint) arrays")
+    n = posd.count
+    pos = [struct.unpack_from("<3d", posd.data, 24 * i) for i in range(n)]
+    ids = struct.unpack("<%dI" % n, idp.data)
+    ordered = 0
+    while ordered < n and ids[ordered] == ordered:
+        ordered += 1
+    with open(bi4[:-len(".bi4")] + ".out", errors="replace") as f:
+        m = re.search(r"bound=(\d+)", f.read())
+    if not m or int(m.group(1)) > ordered:
+        raise ValueError("the boundary count from GenCase's .out is missing or above the ordered ids")
+    return pos, int(m.group(1))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("bi4", help="GenCase's case file (NAME.bi4), rewritten in place")
@@ -67,24 +94,7 @@ def main():
             raise ValueError("no PART_0000 item")
         if part.array(b"BoundNor") is not None:
             raise ValueError("the case already has BoundNor")
-        posd, idp = part.array(b"Posd"), part.array(b"Idp")
-        if posd is None or idp is None or posd.type != 23 or idp.type != 8:
-            raise ValueError("no Posd (double3) and Idp (uint) arrays")
-        n = posd.count
-        pos = [struct.unpack_from("<3d", posd.data, 24 * i) for i in range(n)]
-        ids = struct.unpack("<%dI" % n, idp.data)
-        values = root.values + part.values
-        # the boundary particles come first, by id (DualSPHysics checks it on loading); their count
-        nbound = 0
-        while nbound < n and ids[nbound] == nbound:
-            nbound += 1
-        with open(a.bi4.replace(".bi4", ".out"), errors="replace") as f:
-            text = f.read()
-        import re
-        m = re.search(r"bound=(\d+)", text)
-        if not m or int(m.group(1)) > nbound:
-            raise ValueError("the boundary count from GenCase's .out is missing or above the ordered ids")
-        nbound = int(m.group(1))
+        pos, nbound = case_particles(a.bi4, part)
     except (OSError, ValueError, KeyError) as e:
         print(f"add_normals.py: {a.bi4}: {e}", file=sys.stderr)
         return 2
