@@ -31,7 +31,7 @@ struct RelayoutRecord {
   bool accepted;                     // false: no candidate beat the grid as it was, which stayed
   // Host seconds (rank 0's clock): gathering the state, laying it into the new grid, scattering it
   // onto the ranks and loading it (the halo re-layout's; 0 where not measured). On the device
-  // (gpu.relayout_on_device): fetch the active positions for the dims, place the whole placement.
+  // (gpu.relayout_on_device): the extents' order statistics for the dims, then the whole placement.
   double fetchSeconds = 0, placeSeconds = 0, loadSeconds = 0;
   // Laid on the card (gpu.relayout_on_device); false: on the host, where the card declined (the new
   // grid outgrew its buffers, or the placement's scratch did not fit) or does not lay.

@@ -335,6 +335,13 @@ def dsph_gauges_become_probes():
                     "--probes-json", os.path.join(d, "probes.json"), "--out", run], check=True, capture_output=True)
     with open(os.path.join(run, "summary.json")) as f:
         assert json.load(f)["status"] == "stopped"
+    # a density gauge whose samples are not at the heights' steps is refused (exit 4), not paired
+    write_dsph_gauges(os.path.join(d, "data3"), times, swl, front, top)
+    write_dsph_gauges(os.path.join(d, "data4"), times[:3], swl, front, top)
+    shutil.copy(os.path.join(d, "data4", "GaugesMesh_Top_Rhop.csv"), os.path.join(d, "data3", "GaugesMesh_Top_Rhop.csv"))
+    p = subprocess.run([PY, os.path.join(DSPH, "gauges_to_probes.py"), "--dsph-out", os.path.join(d, "data3"),
+                        "--probes-json", os.path.join(d, "probes.json"), "--out", run], capture_output=True, text=True)
+    assert p.returncode == 4 and "GaugesMesh_Top_Rhop.csv" in p.stderr, p.stderr
     os.remove(os.path.join(d, "data2", "GaugesSWL_H2.csv"))
     p = subprocess.run([PY, os.path.join(DSPH, "gauges_to_probes.py"), "--dsph-out", os.path.join(d, "data2"),
                         "--probes-json", os.path.join(d, "probes.json"), "--out", run], capture_output=True, text=True)

@@ -83,24 +83,12 @@ def pressure(rho, b):
     return 0.0 if rho <= 0.0 else b * ((rho / RHO0) ** GAMMA - 1.0)
 
 
-def interp(series, t):
-    """Linear interpolation of [(t, v)] at t (the gauges share their steps; this only guards)."""
-    lo, hi = 0, len(series) - 1
-    if t <= series[0][0]:
-        return series[0][1]
-    if t >= series[-1][0]:
-        return series[-1][1]
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if series[mid][0] <= t:
-            lo = mid
-        else:
-            hi = mid
-    (t0, v0), (t1, v1) = series[lo], series[hi]
-    w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
-    if isinstance(v0, list):
-        return [a + w * (c - a) for a, c in zip(v0, v1)]
-    return v0 + w * (v1 - v0)
+def same_steps(name, series, times):
+    """The gauges are computed at the same steps (JGaugeSystem, every computedt): the samples pair by
+    index. Their printed times differ in the last digits only (SWL's %f, the mesh's 12 digits)."""
+    if len(series) != len(times) or any(abs(t - u) > 2e-6 for (t, _), u in zip(series, times)):
+        raise InputError(f"{name}: its samples are not at the SWL gauges' steps")
+    return [v for _, v in series]
 
 
 def write_probes(path, times, heights, front, top, b, probes, suffix, note):
@@ -113,9 +101,7 @@ def write_probes(path, times, heights, front, top, b, probes, suffix, note):
         f.write("time," + ",".join(names) + "\n")
         for i, t in enumerate(times):
             hs = [heights[n][i][1] for n in HEIGHTS]
-            fr = interp(front, t)
-            tp = interp(top, t)
-            ps = [pressure(r, b) for r in fr + tp]
+            ps = [pressure(r, b) for r in front[i] + top[i]]
             f.write("%.6f," % t + ",".join("%.6g" % v for v in hs + ps) + "\n")
 
 
@@ -142,8 +128,9 @@ def main():
             raise InputError("GaugesSWL_H1.csv: no samples")
         os.makedirs(a.out, exist_ok=True)
         for suffix, name in (("", "probes.csv"), ("_near", "probes_near.csv")):
-            front = read_mesh(os.path.join(a.dsph_out, "GaugesMesh_Front%s_Rhop.csv" % suffix), 4)
-            top = read_mesh(os.path.join(a.dsph_out, "GaugesMesh_Top%s_Rhop.csv" % suffix), 4)
+            front, top = (same_steps(f"GaugesMesh_{g}{suffix}_Rhop.csv",
+                                     read_mesh(os.path.join(a.dsph_out, f"GaugesMesh_{g}{suffix}_Rhop.csv"), 4), times)
+                          for g in ("Front", "Top"))
             note = "" if not suffix else "; the pressure points dp / 2 off the box's face"
             write_probes(os.path.join(a.out, name), times, heights, front, top, facts["cte_b"],
                          cfg["probes"], suffix, note)

@@ -77,7 +77,7 @@ def f(v):
     return "%.9g" % v
 
 
-def gauges_xml(dp, probes):
+def gauges_xml(probes):
     out = ['        <special>', '            <gauges>', '                <default>',
            '                    <savevtkpart value="false" />',
            '                    <computedt value="0.001" />',
@@ -173,7 +173,7 @@ def case_xml(dp, wall, end, probes, box_lo, box_hi):
     L.append('        </geometry>')
     L.append('    </casedef>')
     L.append('    <execution>')
-    L += gauges_xml(dp, probes)
+    L += gauges_xml(probes)
     L.append('        <parameters>')
     params = [("SavePosDouble", 0), ("Boundary", 2 if mdbc else 1)]
     if mdbc:
