@@ -19,3 +19,7 @@ endif()
 add_executable(ngrid_layer_costs mpi/layer_costs.cpp)
 ngrid_floor_includes(ngrid_layer_costs ${NGRID_ALL_FLOORS} bench tests)
 target_link_libraries(ngrid_layer_costs PRIVATE ngrid_engine)
+# How compact a warp's 32 cells are for each tile shape a list build could use (bench/race/README.md).
+add_executable(ngrid_group_boxes group_boxes.cpp)
+ngrid_floor_includes(ngrid_group_boxes ${NGRID_ALL_FLOORS} bench tests)
+target_link_libraries(ngrid_group_boxes PRIVATE ngrid_engine)

@@ -26,6 +26,9 @@ NGRID_HD bool insideBlock(const double v[3], const Corner& lo, const Corner& hi)
   return v[0] > lo[0] && v[0] < hi[0] && v[1] > lo[1] && v[1] < hi[1] && v[2] > lo[2] && v[2] < hi[2];
 }
 
+// WallPlanes::crossedWall's answers: the six faces, then the solids.
+constexpr int kEscapedFaces = 6, kEscapedSolid = 6, kEscapedWalls = 7;
+
 struct WallPlanes {
   bool active = false;
   bool lower[3] = {false, false, false}, upper[3] = {false, false, false};
@@ -33,15 +36,35 @@ struct WallPlanes {
   int solids = 0;
   double solidMin[kMaxWallSolids][3] = {}, solidMax[kMaxWallSolids][3] = {};
 
+  // Which wall a fluid particle at x has crossed, and how deep (m, into *depth): the face whose plane
+  // it lies furthest beyond (0 x-, 1 x+, 2 y-, 3 y+, 4 z-, 5 z+), else kEscapedSolid inside a solid
+  // (depth: to the solid's nearest face), else -1 (depth 0).
+  NGRID_HD int crossedWall(const Vec4& x, double* depth) const {
+    *depth = 0;
+    if (!active) return -1;
+    const double v[3] = {x.x, x.y, x.z};
+    int which = -1;
+    for (int a = 0; a < 3; ++a) {
+      if (lower[a] && v[a] < lo[a] && lo[a] - v[a] > *depth) *depth = lo[a] - v[a], which = 2 * a;
+      if (upper[a] && v[a] > hi[a] && v[a] - hi[a] > *depth) *depth = v[a] - hi[a], which = 2 * a + 1;
+    }
+    if (which >= 0) return which;
+    for (int b = 0; b < solids; ++b)
+      if (insideBlock(v, solidMin[b], solidMax[b])) {
+        double d = v[0] - solidMin[b][0];
+        for (int a = 0; a < 3; ++a) {
+          d = v[a] - solidMin[b][a] < d ? v[a] - solidMin[b][a] : d;
+          d = solidMax[b][a] - v[a] < d ? solidMax[b][a] - v[a] : d;
+        }
+        *depth = d;
+        return kEscapedSolid;
+      }
+    return -1;
+  }
   // Whether a fluid particle at x has crossed one of them.
   NGRID_HD bool crossed(const Vec4& x) const {
-    if (!active) return false;
-    const double v[3] = {x.x, x.y, x.z};
-    for (int a = 0; a < 3; ++a)
-      if ((lower[a] && v[a] < lo[a]) || (upper[a] && v[a] > hi[a])) return true;
-    for (int b = 0; b < solids; ++b)
-      if (insideBlock(v, solidMin[b], solidMax[b])) return true;
-    return false;
+    double depth;
+    return crossedWall(x, &depth) >= 0;
   }
 };
 
@@ -57,7 +80,8 @@ enum StateSum : int {
   kSumDensity,     // sum of (rho - rho0)
   kSumDensity2,    // sum of (rho - rho0)^2: about rho0, so that the spread does not cancel (rho ~ 1000, spread ~ 1)
   kSumEscaped,     // fluid particles past a wall (WallPlanes::crossed)
-  kSumExcluded,    // particles excluded from the run (kernels/excluded.hpp)
+  kSumEscapedWall, // ... by the wall crossed (WallPlanes::crossedWall): kEscapedWalls sums from here
+  kSumExcluded = kSumEscapedWall + kEscapedWalls,  // particles excluded from the run (kernels/excluded.hpp)
   kStateSums
 };
 enum StateTop : int {
@@ -66,6 +90,7 @@ enum StateTop : int {
   kTopX,           // the furthest fluid particle along x, y, z
   kTopY,
   kTopZ,
+  kTopEscapeDepth, // the deepest a fluid particle lies past a wall (m; WallPlanes::crossedWall)
   kStateTops
 };
 
@@ -98,8 +123,13 @@ NGRID_HD void addParticle(StateSums& s, const Vec4& x, const Vec4& v, std::uint3
   const double drho = rho - double(p.rho0);
   s.sum[kSumDensity] += drho;
   s.sum[kSumDensity2] += drho * drho;
-  if (w.crossed(x)) s.sum[kSumEscaped] += 1.0;
-  const double t[kStateTops] = {-rho, rho, double(x.x), double(x.y), double(x.z)};
+  double depth;
+  const int wall = w.crossedWall(x, &depth);
+  if (wall >= 0) {
+    s.sum[kSumEscaped] += 1.0;
+    s.sum[kSumEscapedWall + wall] += 1.0;
+  }
+  const double t[kStateTops] = {-rho, rho, double(x.x), double(x.y), double(x.z), depth};
   // A NaN (a state gone bad between the checks) never wins, as std::max ignores it.
   for (int i = 0; i < kStateTops; ++i) s.top[i] = t[i] > s.top[i] ? t[i] : s.top[i];
 }

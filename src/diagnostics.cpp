@@ -41,6 +41,8 @@ Diagnostics diagnosticsFromSums(const StateSums& s, const SphParams& p) {
   d.densityMax = s.top[kTopDensity];
   d.maxPosition = {s.top[kTopX], s.top[kTopY], s.top[kTopZ]};
   d.escaped = (long long)s.sum[kSumEscaped];
+  for (int w = 0; w < kEscapedWalls; ++w) d.escapedBy[std::size_t(w)] = (long long)s.sum[kSumEscapedWall + w];
+  d.escapeDepth = std::max(0.0, s.top[kTopEscapeDepth]);
   d.excluded = (long long)s.sum[kSumExcluded];
   if (n > 0) {
     // The sums are of rho - rho0: the spread's two terms are of the spread's size, not of rho0^2
@@ -64,6 +66,7 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
     for (std::size_t b = std::size_t(kMaxWallSolids); b < scene->solids.size(); ++b)
       if (insideBlock(v, scene->solids[b].min, scene->solids[b].max)) {
         sums.sum[kSumEscaped] += 1.0;
+        sums.sum[kSumEscapedWall + kEscapedSolid] += 1.0;
         break;
       }
   }

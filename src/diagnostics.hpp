@@ -16,6 +16,10 @@ struct Diagnostics {
   double densityMin = 0, densityMax = 0, densityMean = 0, densityStd = 0;  // kg/m^3
   std::array<double, 3> maxPosition{};   // m, of the fluid particles
   long long escaped = 0;                 // fluid particles beyond a wall face or inside a solid (WCSPH)
+  // ... by the wall crossed (x-, x+, y-, y+, z-, z+, the solids: WallPlanes::crossedWall), and the
+  // deepest of them past its wall's plane (m; 0 when none)
+  std::array<long long, kEscapedWalls> escapedBy{};
+  double escapeDepth = 0;
   long long excluded = 0;                // fluid particles excluded from the run (physics.density_out_min/_max)
   double total() const { return kinetic + potential; }
 };

@@ -17,6 +17,16 @@ nlohmann::json provenanceJson(const std::string& commandLine) {
           {"command_line", commandLine}};
 }
 
+namespace {
+// Diagnostics::escapedBy by name: the faces as the scene names them, then "solids".
+nlohmann::json escapedByWallJson(const Diagnostics& d) {
+  static const char* names[kEscapedWalls] = {"x-", "x+", "y-", "y+", "z-", "z+", "solids"};
+  nlohmann::json o = nlohmann::json::object();
+  for (int w = 0; w < kEscapedWalls; ++w) o[names[w]] = d.escapedBy[std::size_t(w)];
+  return o;
+}
+}  // namespace
+
 nlohmann::json seriesJson(const std::vector<SeriesPoint>& series) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& p : series) {
@@ -34,6 +44,8 @@ nlohmann::json seriesJson(const std::vector<SeriesPoint>& series) {
                         {"density_std", d.densityStd},
                         {"max_position", d.maxPosition},
                         {"escaped_fluid_particles", d.escaped},
+                        {"escaped_by_wall", escapedByWallJson(d)},
+                        {"escape_depth_m", d.escapeDepth},
                         {"excluded_particles", d.excluded}};
     if (p.recall >= 0) e["recall"] = p.recall;
     a.push_back(e);

@@ -74,6 +74,29 @@ TEST(Diagnostics, AFluidParticlePastAWallFaceOrInsideASolidIsCountedOthersAreNot
   EXPECT_DOUBLE_EQ(computeDiagnostics(s, p, &sc).mass, 6.0) << "six fluid particles of unit mass";
 }
 
+// Each escaped particle is counted once, against the wall it lies furthest past, with the deepest depth.
+TEST(Diagnostics, EscapesAreCountedByTheWallCrossedWithTheDeepestDepth) {
+  SphParams p;
+  const HostState s = stateOf({{{-0.01f, 0.5f, 0.2f, 0}, ParticleKind::Fluid},    // x-, 0.01 deep
+                               {{1.003f, 0.5f, 0.2f, 0}, ParticleKind::Fluid},    // x+, 0.003
+                               {{1.002f, 1.03f, 0.2f, 0}, ParticleKind::Fluid},   // a corner: y+, 0.03, not x+
+                               {{0.5f, 0.5f, -0.004f, 0}, ParticleKind::Fluid},   // z-
+                               {{0.45f, 0.5f, 0.25f, 0}, ParticleKind::Fluid},    // the solid, 0.05 from x = 0.4
+                               {{0.2f, 0.2f, 0.2f, 0}, ParticleKind::Fluid},      // none
+                               {{-0.5f, 0.5f, 0.2f, 0}, ParticleKind::Boundary}},   // a wall particle: never
+                              p);
+  const Scene sc = boxWithSolid();
+  const Diagnostics d = computeDiagnostics(s, p, &sc);
+  EXPECT_EQ(d.escaped, 5);
+  const std::array<long long, kEscapedWalls> want{1, 1, 0, 1, 1, 0, 1};
+  EXPECT_EQ(d.escapedBy, want);
+  EXPECT_NEAR(d.escapeDepth, 0.05, 1e-6) << "the particle inside the solid lies deepest";
+  const HostState shallow = stateOf({{{1.003f, 0.5f, 0.2f, 0}, ParticleKind::Fluid}}, p);
+  EXPECT_NEAR(computeDiagnostics(shallow, p, &sc).escapeDepth, 0.003, 1e-6);
+  const HostState none = stateOf({{{0.2f, 0.2f, 0.2f, 0}, ParticleKind::Fluid}}, p);
+  EXPECT_EQ(computeDiagnostics(none, p, &sc).escapeDepth, 0.0);
+}
+
 TEST(Diagnostics, SolidsBeyondThoseThePlanesHoldAreStillCounted) {
   SphParams p;
   const HostState s = stateOf({{{0.5f, 0.5f, 0.25f, 0}, ParticleKind::Fluid},   // in the last solid: yes

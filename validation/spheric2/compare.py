@@ -201,6 +201,13 @@ def compare(run_dir, scene_path, exp_path, dp=None, smoke=False, until=None):
             notes.append(f"the lattice holds {vol:.4f} m^3 of water, {100 * rel:+.1f}% of the experiment's "
                          f"{WATER_VOLUME_M3:.4f} (a column about {ext[0]:.3f} x {ext[1]:.3f} x {ext[2]:.3f} m at dp {dp})")
     figures["escaped_fluid_particles_max"] = vlib.series_max(summary, "escaped_fluid_particles")
+    # by wall (summaries from before the per-wall counts have none) and the deepest past a wall plane
+    by_wall = {}
+    for point in summary.get("series", []):
+        for wall, n in (point.get("escaped_by_wall") or {}).items():
+            by_wall[wall] = max(by_wall.get(wall, 0), int(n))
+    figures["escaped_by_wall_max"] = by_wall or None
+    figures["escape_depth_max_m"] = vlib.series_max(summary, "escape_depth_m")
     ser = vlib.series_arrays(summary)
     e = ser["total_energy"][np.isfinite(ser["total_energy"])]
     figures["energy_max_rise_j"] = float(np.max(e - e[0])) if e.size else None
