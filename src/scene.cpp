@@ -58,6 +58,17 @@ void applyOverride(toml::table& root, const std::string& origin, const std::stri
 
 }  // namespace
 
+void snapToBoxLattice(Scene& s) {
+  const double dp = s.spacing;
+  // The nearest cell face to x on axis a (the cells of a spacing from the box's lower corner).
+  auto snap = [&](double x, int a) { return s.boxMin[a] + std::floor((x - s.boxMin[a]) / dp + 0.5) * dp; };
+  for (int a = 0; a < 3; ++a) {
+    s.boxMax[a] = snap(s.boxMax[a], a);
+    for (FluidBlock& b : s.fluid) b.min[a] = snap(b.min[a], a), b.max[a] = snap(b.max[a], a);
+    for (SolidBlock& b : s.solids) b.min[a] = snap(b.min[a], a), b.max[a] = snap(b.max[a], a);
+  }
+}
+
 Scene parseScene(const std::string& text, const std::string& origin, const std::vector<std::string>& overrides) {
   toml::table root;
   try {
@@ -77,6 +88,7 @@ Scene parseScene(const std::string& text, const std::string& origin, const std::
   readPhysics(r, s);
   readBoundary(r, s);
   readSolids(r, s);
+  if (s.lattice == Lattice::Box) snapToBoxLattice(s);
   readProbes(r, s);
   readStencil(r, s);
   readGrid(r, s);

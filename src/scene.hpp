@@ -66,6 +66,7 @@ struct Scene {
   BoundaryModel boundaryModel = kBoundaryDbc;  // dbc | mdbc (kernels/sph_params.hpp)
   MdbcExtrapolation mdbcExtrapolation = kMdbcPressureClone;  // pressure_clone | gradient | shepard
   bool allowThinBoundary = false;             // layers under the support, as DualSPHysics' single-layer tanks
+  Lattice lattice = Lattice::Blocks;          // blocks | box (src/scene_choices.hpp); box: the faces below are moved onto it
 
   // physics.model = "mueller" (the paper's graphics SPH, for its Tables 1 and 2)
   double h = 0;              // smoothing radius (m); default 2 * spacing
@@ -133,6 +134,10 @@ struct DerivedPhysics {
   int boundaryLayers = 0;  // WCSPH: layers of boundary particles on each wall and solid face
   double stiffness = 0, viscosity = 0;  // Mueller
 };
+
+// boundary.lattice = "box": moves the box's upper faces and every face of the fluid and solid blocks
+// to the nearest face of the cells of a spacing laid from the box's lower corner (parseScene does).
+void snapToBoxLattice(Scene& s);
 
 // Parses TOML text (from `origin`, used in messages) and applies `key=value` overrides.
 Scene parseScene(const std::string& text, const std::string& origin, const std::vector<std::string>& overrides);

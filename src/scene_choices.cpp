@@ -41,6 +41,11 @@ constexpr Choice<Integrator> kIntegrators[] = {
      "symplectic position Verlet, predictor and corrector: two interactions a step (DualSPHysics' Symplectic); CPU"},
 };
 
+constexpr Choice<Lattice> kLattices[] = {
+    {Lattice::Blocks, "blocks", "each fluid and solid block on its own lattice, the walls on the box's"},
+    {Lattice::Box, "box", "one lattice from the box's lower corner, every face moved to its nearest cell face (GenCase)"},
+};
+
 constexpr Choice<ProbeKind> kProbeKinds[] = {
     {kProbeHeight, "height", "the water depth under (x, y)"},
     {kProbePressure, "pressure", "the fluid's pressure at the point"},
@@ -83,6 +88,7 @@ constexpr ChoiceTable<ProbeKind> kProbeTable{kProbeKinds};
 constexpr ChoiceTable<BoundaryModel> kBoundaryTable{kBoundaryModels};
 constexpr ChoiceTable<MdbcExtrapolation> kMdbcTable{kMdbcExtrapolations};
 constexpr ChoiceTable<Integrator> kIntegratorTable{kIntegrators};
+constexpr ChoiceTable<Lattice> kLatticeTable{kLattices};
 constexpr ChoiceTable<OutputFormat> kFormatTable{kFormats};
 constexpr ChoiceTable<GpuGather> kGatherTable{kGathers};
 constexpr ChoiceTable<ExactKernel> kExactKernelTable{kExactKernels};
@@ -99,6 +105,7 @@ const ChoiceTable<ProbeKind>& choicesOf(ProbeKind) { return kProbeTable; }
 const ChoiceTable<BoundaryModel>& choicesOf(BoundaryModel) { return kBoundaryTable; }
 const ChoiceTable<MdbcExtrapolation>& choicesOf(MdbcExtrapolation) { return kMdbcTable; }
 const ChoiceTable<Integrator>& choicesOf(Integrator) { return kIntegratorTable; }
+const ChoiceTable<Lattice>& choicesOf(Lattice) { return kLatticeTable; }
 const ChoiceTable<OutputFormat>& choicesOf(OutputFormat) { return kFormatTable; }
 const ChoiceTable<GpuGather>& choicesOf(GpuGather) { return kGatherTable; }
 const ChoiceTable<ExactKernel>& choicesOf(ExactKernel) { return kExactKernelTable; }

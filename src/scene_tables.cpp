@@ -279,6 +279,7 @@ void readBoundary(Reader& r, Scene& s) {
                  "reaches: ceil(2h/dp - 1/2)), got 0");
   s.boundaryLayers = int(r.integer("boundary.layers", s.boundaryLayers, 1, 16));
   s.allowThinBoundary = r.boolean("boundary.allow_thin", s.allowThinBoundary);
+  s.lattice = r.choice("boundary.lattice", s.lattice);
   s.boundaryModel = r.choice("boundary.model", s.boundaryModel);
   s.mdbcExtrapolation = r.choice("boundary.mdbc_extrapolation", s.mdbcExtrapolation);
   if (r.present("boundary.mdbc_extrapolation") && s.boundaryModel != kBoundaryMdbc)

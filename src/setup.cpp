@@ -46,7 +46,9 @@ std::size_t product(const std::array<long long, 3>& n, const char* what) {
 }
 
 bool insideSolid(const Scene& s, double x, double y, double z) {
-  const double m = 0.5 * s.spacing;  // no fluid within half a spacing of a solid's face
+  // No fluid within half a spacing of a solid's face; a point at half a spacing (the lattice of
+  // boundary.lattice = "box" beside a solid) stays, whichever way its coordinate rounded.
+  const double m = 0.5 * s.spacing * (1.0 - 1e-9);
   for (const SolidBlock& b : s.solids)
     if (x > b.min[0] - m && x < b.max[0] + m && y > b.min[1] - m && y < b.max[1] + m && z > b.min[2] - m &&
         z < b.max[2] + m)

@@ -10,6 +10,7 @@ add_executable(ngrid_unit_tests
   test_exact_grid.cpp
   test_pair_list.cpp
   test_diagnostics.cpp
+  test_lattice.cpp
   test_scene_errors.cpp
   test_choices.cpp
   test_scene_files.cpp

@@ -15,7 +15,8 @@
 #           (default 70) steps at NCU_DP of each of NCUTIME_SEARCHES (default "grid"; race codes), summed
 #           by kernel (bench/race/kernel_times.py)
 #   valid   SPHERIC 2 at each of VALID_DPS (default 0.02) with each of VALID_SEARCHES (default "grid
-#           uniform"; grid-X, gridk-X too), the whole 6 s or VALID_END s, VALID_SETS added to ngrid's options
+#           uniform"; grid-X, gridk-X too), the whole 6 s or VALID_END s, VALID_SETS added to ngrid's options,
+#           VALID_SCENE_ARGS to make_scene.py's (--lattice box), VALID_TAG to the run folders' names
 #           (validation/run.sh spheric2; probes, summary, result JSON kept)
 #   dsphvalid DualSPHysics 5.4 on SPHERIC 2 at each of DSPH_VALID_DPS (default 0.02), wall DSPH_VALID_WALL
 #           (default dbc), to DSPH_VALID_END s (default 6): validation/spheric2/dsph/run_case.sh
@@ -117,10 +118,11 @@ for ph in $phases; do
       for dp in ${VALID_DPS:-0.02}; do
         for search in ${VALID_SEARCHES:-grid uniform}; do
           (( $(left) > 30 )) || break
-          d=$O/spheric2_dp${dp}_$search
+          d=$O/spheric2_dp${dp}_$search${VALID_TAG:-}
           mkdir -p $d
           searchArgs $search
-          python3 "$root/validation/spheric2/make_scene.py" --dp $dp ${VALID_END:+--end-time $VALID_END} >$d/scene.toml &&
+          python3 "$root/validation/spheric2/make_scene.py" --dp $dp ${VALID_END:+--end-time $VALID_END} \
+            ${VALID_SCENE_ARGS:-} >$d/scene.toml &&
             timeout $(( $(left) - 10 )) $fast/ngrid run $d/scene.toml --backend cuda --out $d/run "${SEARCH_ARGS[@]}" \
               --progress 30 ${VALID_SETS:-} >$d/ngrid.log 2>&1
           note "spheric2 dp $dp $search: rc=$? $(tail -1 $d/ngrid.log)"

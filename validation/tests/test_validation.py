@@ -237,6 +237,27 @@ def spheric2_scene_offset_follows_dp():
     assert p.returncode == 2
 
 
+@test
+def spheric2_box_lattice_puts_every_face_on_the_tanks_lattice():
+    import tomllib
+    dp = 0.007
+    out = subprocess.run([PY, os.path.join(VAL, "spheric2", "make_scene.py"), "--dp", str(dp), "--lattice", "box"],
+                         capture_output=True, text=True, check=True).stdout
+    scene = tomllib.loads(out)
+    assert scene["boundary"]["lattice"] == "box"
+    corners = [scene["box"]["max"], scene["fluid"][0]["min"], scene["fluid"][0]["max"],
+               scene["solid"][0]["min"], scene["solid"][0]["max"]]
+    for c in corners:
+        for v in c:
+            assert abs(v / dp - round(v / dp)) < 1e-6, (c, v)
+    assert scene["box"]["max"] == [3.22, 1.001, 1.001] and scene["solid"][0]["max"][0] == 0.826
+    # the sensors off the face the scene has, not the nominal 0.8245
+    pos = vlib.probe_positions(scene)
+    assert abs(pos["P1"][1][0] - (0.826 + 1.5 * 3 ** 0.5 * dp)) < 1e-6
+    assert abs(pos["P5"][1][2] - (0.161 + 1.5 * 3 ** 0.5 * dp)) < 1e-6
+    assert pos["P1"][1][1] == 0.4745, "across the tank the sensors stay where the experiment had them"
+
+
 DSPH = os.path.join(VAL, "spheric2", "dsph")
 
 
