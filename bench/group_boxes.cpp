@@ -130,6 +130,50 @@ int main(int argc, char** argv) {
     std::printf("| %dx%dx%d | %ld | %.1f | %.0f | %.0f | %.2f |\n", t[0], t[1], t[2], warps, double(lanes) / warps,
                 near / warps, near / warps, near / warps / own);
   }
+  // The pair list's expiry by relative motion: per bin of the reach, the box of its real particles'
+  // velocities; two particles within the support lie in the same or adjacent bins, and their relative
+  // speed is at most the largest corner-to-corner span of their bins' boxes. Against the largest
+  // speed twice (what the displacement test assumes, two particles moving apart at full speed), the
+  // ratio is how much longer a list would last were its expiry the relative motion's.
+  {
+    const Bins vb = binParticles(real, reach);
+    const std::size_t nb = vb.start.size() - 1;
+    std::vector<std::array<float, 6>> box(nb, {1e30f, 1e30f, 1e30f, -1e30f, -1e30f, -1e30f});
+    std::vector<Vec4> vel;
+    for (std::size_t c = 0; c < s.size(); ++c)
+      if (holdsParticle(s.id[c], s.nReal)) vel.push_back(kindOf(s.id[c]) == ParticleKind::Fluid ? s.veld[c] : Vec4{});
+    double vmax = 0;
+    for (std::size_t k = 0; k < nb; ++k)
+      for (std::uint32_t i = vb.start[k]; i < vb.start[k + 1]; ++i) {
+        const Vec4& v = vel[vb.items[i]];
+        const float c[3] = {v.x, v.y, v.z};
+        for (int a = 0; a < 3; ++a) box[k][a] = std::min(box[k][a], c[a]), box[k][3 + a] = std::max(box[k][3 + a], c[a]);
+        vmax = std::max(vmax, std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z));
+      }
+    double rel = 0;
+    for (int z = 0; z < vb.n[2]; ++z)
+      for (int y = 0; y < vb.n[1]; ++y)
+        for (int x = 0; x < vb.n[0]; ++x) {
+          const std::size_t k = std::size_t(x) + std::size_t(vb.n[0]) * (y + std::size_t(vb.n[1]) * z);
+          if (vb.start[k] == vb.start[k + 1]) continue;
+          for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int X = x + dx, Y = y + dy, Z = z + dz;
+                if (X < 0 || Y < 0 || Z < 0 || X >= vb.n[0] || Y >= vb.n[1] || Z >= vb.n[2]) continue;
+                const std::size_t o = std::size_t(X) + std::size_t(vb.n[0]) * (Y + std::size_t(vb.n[1]) * Z);
+                if (vb.start[o] == vb.start[o + 1]) continue;
+                double b2 = 0;
+                for (int a = 0; a < 3; ++a) {
+                  const double m = std::max(box[k][3 + a] - box[o][a], box[o][3 + a] - box[k][a]);
+                  b2 += m * m;
+                }
+                rel = std::max(rel, std::sqrt(b2));
+              }
+        }
+    std::printf("largest speed %.3f m/s; largest relative speed bound over bins of the reach %.3f m/s: "
+                "a list would last %.2f times as long\n", vmax, rel, 2 * vmax / std::max(rel, 1e-30));
+  }
   MPI_Finalize();
   return 0;
 }

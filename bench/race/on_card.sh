@@ -14,6 +14,8 @@
 #   ncutime every kernel's duration under ncu (one metric, each launch serialised) over NCU_STEPS
 #           (default 70) steps at NCU_DP of each of NCUTIME_SEARCHES (default "grid"; race codes), summed
 #           by kernel (bench/race/kernel_times.py)
+#   ncuvalid every kernel's duration under ncu on SPHERIC 2 at NCU_VALID_DP (default 0.01), over
+#           NCU_VALID_SPAN s (default 0.0015) from a checkpoint at NCU_VALID_FROM s (default 0.5)
 #   valid   SPHERIC 2 at each of VALID_DPS (default 0.02) with each of VALID_SEARCHES (default "grid
 #           uniform"; grid-X, gridk-X too), the whole 6 s or VALID_END s, VALID_SETS added to ngrid's options,
 #           VALID_SCENE_ARGS to make_scene.py's (--lattice box), VALID_TAG to the run folders' names
@@ -111,6 +113,25 @@ for ph in $phases; do
         note "ncu kernel times $search: rc=$?"
         python3 "$root/bench/race/kernel_times.py" $O/ncutime$sfx.csv ${NCU_STEPS:-70} | tee $O/ncutime_table$sfx.md
       done
+      ;;
+    ncuvalid)
+      # Every kernel's duration on SPHERIC 2 in the flood: the run to NCU_VALID_FROM s (default 0.5)
+      # writes its checkpoint at the end, and a restart from it runs NCU_VALID_SPAN s more (default
+      # 0.0015, about 30 steps at dp 0.01, two or three list builds) under ncu.
+      dp=${NCU_VALID_DP:-0.01} from=${NCU_VALID_FROM:-0.5}
+      d=/tmp/ncuvalid_dp$dp
+      rm -rf $d && mkdir -p $d
+      python3 "$root/validation/spheric2/make_scene.py" --dp $dp --end-time $from ${VALID_SCENE_ARGS:-} >$d/scene.toml
+      timeout $(( $(left) - 60 )) $fast/ngrid run $d/scene.toml --backend cuda --out $d/run --quiet >$O/ncuvalid_run.log 2>&1
+      note "ncuvalid dp $dp to $from s: rc=$?"
+      until=$(python3 -c "print($from + ${NCU_VALID_SPAN:-0.0015})")
+      timeout $(( $(left) - 10 )) ncu --metrics gpu__time_duration.sum --csv --launch-count 6000 \
+        $fast/ngrid run $d/scene.toml --restart $d/run/checkpoint.h5 --set run.end_time=$until --backend cuda --quiet \
+        --out $d/run2 >$O/ncuvalid.csv 2>$O/ncuvalid.log
+      note "ncuvalid under ncu to $until s: rc=$?"
+      steps=$(python3 -c "import json; print(json.load(open('$d/run2/summary.json'))['steps'] - json.load(open('$d/run/summary.json'))['steps'])" 2>/dev/null || echo 1)
+      cp $d/run2/summary.json $O/ncuvalid_summary.json 2>/dev/null
+      python3 "$root/bench/race/kernel_times.py" $O/ncuvalid.csv $steps | tee $O/ncuvalid_table.md
       ;;
     valid)
       # ngrid itself here; the comparison with the experiment runs where numpy and matplotlib are
