@@ -66,7 +66,7 @@ struct Scene {
   BoundaryModel boundaryModel = kBoundaryDbc;  // dbc | mdbc (kernels/sph_params.hpp)
   MdbcExtrapolation mdbcExtrapolation = kMdbcPressureClone;  // pressure_clone | gradient | shepard
   bool allowThinBoundary = false;             // layers under the support, as DualSPHysics' single-layer tanks
-  Lattice lattice = Lattice::Blocks;          // blocks | box (src/scene_choices.hpp); box: the faces below are moved onto it
+  Lattice lattice = Lattice::Box;             // box | blocks (src/scene_choices.hpp); box: the faces below are moved onto it
 
   // physics.model = "mueller" (the paper's graphics SPH, for its Tables 1 and 2)
   double h = 0;              // smoothing radius (m); default 2 * spacing

@@ -42,8 +42,8 @@ constexpr Choice<Integrator> kIntegrators[] = {
 };
 
 constexpr Choice<Lattice> kLattices[] = {
-    {Lattice::Blocks, "blocks", "each fluid and solid block on its own lattice, the walls on the box's"},
     {Lattice::Box, "box", "one lattice from the box's lower corner, every face moved to its nearest cell face (GenCase)"},
+    {Lattice::Blocks, "blocks", "each fluid and solid block on its own lattice, the walls on the box's"},
 };
 
 constexpr Choice<ProbeKind> kProbeKinds[] = {

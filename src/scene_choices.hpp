@@ -17,13 +17,14 @@ namespace ngrid {
 // with an Euler step every physics.verlet_steps, or the symplectic position Verlet scheme
 // (kernels/symplectic_math.hpp), both as DualSPHysics has them.
 enum class Integrator { Verlet, Symplectic };
-// boundary.lattice: where the particles of the fluid, the walls and the solids sit. Blocks: each fluid
-// and solid block on a lattice of its own, from half a spacing inside its lower faces, the walls on
-// the box's (the layout before 2026-12-25); where a length is no multiple of the spacing, fluid
-// starts 0.5 to 1.5 spacings from a wall's first layer. Box: one lattice of cells of a spacing from
-// the box's lower corner for all of them, every face (the box's upper faces, the blocks', the
-// solids') moved to the nearest cell face, so that fluid lies one spacing from every wall layer, as
-// DualSPHysics' GenCase lays a case.
+// boundary.lattice: where the particles of the fluid, the walls and the solids sit. Box (the default
+// since 2026-12-25): one lattice of cells of a spacing from the box's lower corner for all of them,
+// every face (the box's upper faces, the blocks', the solids') moved to the nearest cell face, so
+// that fluid lies one spacing from every wall layer, as DualSPHysics' GenCase lays a case. Blocks
+// (the layout before): each fluid and solid block on a lattice of its own, from half a spacing inside
+// its lower faces, the walls on the box's; where a length is no multiple of the spacing, fluid
+// starts 0.5 to 1.5 spacings from a wall's first layer, and on SPHERIC 2 at dp 0.01 fluid passed the
+// x+ wall's plane (validation/README.md).
 enum class Lattice { Blocks, Box };
 // gpu.gather: the shape of the CUDA backend's gathers (its GpuTuning::gather takes the name).
 enum class GpuGather { Tiled, Tiled1, Tiled4, Direct };

@@ -1,6 +1,6 @@
-// boundary.lattice: with "box" the fluid, the walls and the solids share one lattice, so every fluid
+// boundary.lattice: with "box" (the default) the fluid, the walls and the solids share one lattice, so every fluid
 // particle lies exactly one spacing from its nearest boundary particle wherever the scene's lengths
-// are no multiple of the spacing; with "blocks" (the layout before) they need not (SPHERIC 2's column
+// are no multiple of the spacing; with "blocks" (the layout before, still selectable) they need not (SPHERIC 2's column
 // against its x+ wall: 0.8 spacings at dp 0.01).
 #include <gtest/gtest.h>
 
@@ -70,7 +70,8 @@ Gaps gapsOf(const Scene& sc) {
 }  // namespace
 
 TEST(Lattice, OnTheBoxLatticeEveryFluidParticleBesideABoundaryLiesOneSpacingFromIt) {
-  const Scene sc = parseScene(kScene, "test.toml", {"boundary.lattice=box"});
+  const Scene sc = parseScene(kScene, "test.toml", {});
+  EXPECT_EQ(sc.lattice, Lattice::Box) << "the default";
   const double dp = sc.spacing;
   // The faces moved to the nearest cell face of the lattice from box.min.
   EXPECT_NEAR(sc.boxMax[1], 0.10, 1e-12);
@@ -86,8 +87,7 @@ TEST(Lattice, OnTheBoxLatticeEveryFluidParticleBesideABoundaryLiesOneSpacingFrom
 }
 
 TEST(Lattice, OnTheirOwnLatticesTheBlocksLeaveOtherGaps) {
-  const Scene sc = parseScene(kScene, "test.toml", {});
-  EXPECT_EQ(sc.lattice, Lattice::Blocks) << "the layout before stays the default";
+  const Scene sc = parseScene(kScene, "test.toml", {"boundary.lattice=blocks"});
   EXPECT_EQ(sc.boxMax[1], 0.1007) << "nothing moved";
   const Gaps g = gapsOf(sc);
   EXPECT_GT(g.offLattice, 0.1);

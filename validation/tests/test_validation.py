@@ -217,8 +217,9 @@ def spheric2_committed_scene_is_the_generator_output():
     pos = vlib.probe_positions(scene)
     assert list(pos) == ["H1", "H2", "H3", "H4"] + [f"P{k}" for k in range(1, 9)]
     h = 3 ** 0.5 * 0.01
-    assert abs(pos["P1"][1][0] - (0.8245 + 1.5 * h)) < 1e-6 and pos["P1"][1][2] == 0.021
-    assert abs(pos["P5"][1][2] - (0.161 + 1.5 * h)) < 1e-6 and abs(pos["P8"][1][0] - 0.6835) < 1e-9
+    # the box's front face on the tank's lattice at dp 0.01: 0.8245 moved to 0.82
+    assert abs(pos["P1"][1][0] - (0.82 + 1.5 * h)) < 1e-6 and pos["P1"][1][2] == 0.021
+    assert abs(pos["P5"][1][2] - (0.16 + 1.5 * h)) < 1e-6 and abs(pos["P8"][1][0] - 0.679) < 1e-9
     # every pressure probe is outside the box and inside the tank
     for n, (kind, (x, y, z)) in pos.items():
         if kind == "pressure":
@@ -232,7 +233,12 @@ def spheric2_scene_offset_follows_dp():
                          capture_output=True, text=True, check=True).stdout
     import tomllib
     pos = vlib.probe_positions(tomllib.loads(out))
-    assert abs(pos["P1"][1][0] - (0.8245 + 1.5 * 3 ** 0.5 * 0.02)) < 1e-6
+    assert abs(pos["P1"][1][0] - (0.82 + 1.5 * 3 ** 0.5 * 0.02)) < 1e-6
+    blocks = subprocess.run([PY, os.path.join(VAL, "spheric2", "make_scene.py"), "--dp", "0.02", "--lattice", "blocks"],
+                            capture_output=True, text=True, check=True).stdout
+    assert 'lattice = "blocks"' in blocks
+    pos = vlib.probe_positions(tomllib.loads(blocks))
+    assert abs(pos["P1"][1][0] - (0.8245 + 1.5 * 3 ** 0.5 * 0.02)) < 1e-6, "blocks: the nominal face"
     p = subprocess.run([PY, os.path.join(VAL, "spheric2", "make_scene.py"), "--dp", "0.1"], capture_output=True)
     assert p.returncode == 2
 
@@ -241,7 +247,7 @@ def spheric2_scene_offset_follows_dp():
 def spheric2_box_lattice_puts_every_face_on_the_tanks_lattice():
     import tomllib
     dp = 0.007
-    out = subprocess.run([PY, os.path.join(VAL, "spheric2", "make_scene.py"), "--dp", str(dp), "--lattice", "box"],
+    out = subprocess.run([PY, os.path.join(VAL, "spheric2", "make_scene.py"), "--dp", str(dp)],
                          capture_output=True, text=True, check=True).stdout
     scene = tomllib.loads(out)
     assert scene["boundary"]["lattice"] == "box"
