@@ -226,6 +226,8 @@ def compare(run_dir, scene_path, exp_path, dp=None, smoke=False, until=None):
     checks["p1_peak_time"] = {"value": pk["time_s"], "target": P1_PEAK_TIME_S, "tol_s": P1_PEAK_TIME_TOL_S,
                               "pass": sampling_ok and pk["time_error_s"] is not None
                               and abs(pk["time_error_s"]) <= P1_PEAK_TIME_TOL_S}
+    esc = figures["escaped_fluid_particles_max"]
+    checks["no_fluid_past_walls"] = {"value": esc, "limit": 0, "pass": esc is not None and esc == 0}
     checks["full_window"] = {"value": t_end, "needs": WINDOW[1], "pass": full_window}
     checks["run_completed"] = {"value": summary.get("status"), "pass": summary.get("status") == "completed"}
     if not sampling_ok:

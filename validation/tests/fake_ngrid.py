@@ -19,6 +19,7 @@ FAKE_NGRID_MODE picks the perturbation (comma-separated, applied in order):
   prel=F          still water: pressures off by the fraction F
   drift=M         still water: the surface drifts by M metres over the run
   energy_rise=J   the total energy rises by J joules at mid-run
+  escapes=N       SPHERIC 2: N fluid particles past the x+ wall plane from mid-run
   crash           exit 2 after writing nothing
   nostatus        status "interrupted"
 FAKE_NGRID_SEED (default 1) seeds the noise.
@@ -126,8 +127,11 @@ def fake_spheric2(scene, out, rng):
     shift = pshift = 0.0
     hscale = pscale = 1.0
     dry = False
+    escapes = 0
     for k, v in modes():
-        if k == "shift":
+        if k == "escapes":
+            escapes = int(v)
+        elif k == "shift":
             shift = v
         elif k == "pshift":
             pshift = v
@@ -151,7 +155,13 @@ def fake_spheric2(scene, out, rng):
     n_bound = int(4 * 11.66 / dp ** 2)
     ts = np.arange(0.0, t_end + 1e-9, float(run.get("output_interval", 0.05)))
     pe0 = n_fluid * 1000 * dp ** 3 * 9.81 * 0.275
-    series = [{"time": float(x), "kinetic_energy": 0.0, "potential_energy": pe0, "total_energy": pe0} for x in ts]
+    series = []
+    for x in ts:
+        n_out = escapes if x >= t_end / 2 else 0
+        series.append({"time": float(x), "kinetic_energy": 0.0, "potential_energy": pe0, "total_energy": pe0,
+                       "escaped_fluid_particles": n_out,
+                       "escaped_by_wall": {w: (n_out if w == "x+" else 0) for w in ("x-", "x+", "y-", "y+", "z-", "z+", "solids")},
+                       "escape_depth_m": 0.001 if n_out else 0.0})
     write_outputs(out, names, t, cols, base_summary(scene, n_fluid, n_bound, t_end, int(t_end / 1.5e-4), series))
 
 

@@ -95,6 +95,15 @@ def spheric2_faithful_copy_passes():
 
 
 @test
+def spheric2_fluid_past_a_wall_fails_naming_the_wall():
+    run, scene = fake_run("spheric2", "escapes=3")
+    r, *_ = sp2.compare(run, scene, sp2.DEFAULT_EXP)
+    assert r["pass"] is False and r["failed"] == ["no_fluid_past_walls"], r["failed"]
+    assert r["figures"]["escaped_by_wall_max"]["x+"] == 3 and r["figures"]["escaped_by_wall_max"]["y-"] == 0
+    assert r["figures"]["escape_depth_max_m"] == 0.001
+
+
+@test
 def spheric2_late_flow_fails():
     run, scene = fake_run("spheric2", "shift=0.1")
     r, *_ = sp2.compare(run, scene, sp2.DEFAULT_EXP)
