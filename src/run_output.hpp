@@ -46,6 +46,7 @@ class RunOutputs {
   double outputMs_ = 0, recallMin_ = 1.0, recallSum_ = 0, lastRecall_ = -1;
   int recallCount_ = 0;
   long long excluded_ = 0;  // fluid particles excluded at the last output (physics.density_out_min/_max)
+  long long escapedMost_ = 0;  // the most fluid particles past a wall plane at any output so far (warned at each new most)
 };
 
 }  // namespace ngrid
