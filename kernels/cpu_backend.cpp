@@ -24,6 +24,18 @@ void mdbcDensities(StateView s, std::size_t n, const std::vector<Vec4>& ghosts, 
   for (long long c = 0; c < (long long)n; ++c) mdbcCell(s, std::size_t(c), ghosts.data(), p, neighbours);
 }
 
+// mDBC's penetration control: each fluid particle's shift of cells [c0, c1) of s into out (resized to
+// s's cells), over the candidates neighbours(pa, visit) lists (kernels/mdbc_math.hpp noPenetrationShift).
+template <class Neighbours>
+void noPenetrationShifts(ConstStateView s, std::size_t cells, std::size_t c0, std::size_t c1,
+                         const std::vector<Vec4>& ghosts, const SphParams& p, std::vector<Vec4>& out,
+                         Neighbours&& neighbours) {
+  out.resize(cells);
+#pragma omp parallel for schedule(static)
+  for (long long c = (long long)c0; c < (long long)c1; ++c)
+    out[std::size_t(c)] = noPenetrationShift(s, std::size_t(c), ghosts.data(), p, neighbours);
+}
+
 // The diagnostic sums of cells [c0, c1) of s, in cell order (one thread: a few milliseconds a
 // million cells, once an output).
 StateSums sumState(const HostState& s, std::size_t c0, std::size_t c1, const WallPlanes& walls, const SphParams& p) {
@@ -110,6 +122,15 @@ class CpuNgrid final : public NgridBackend {
     if (bad >= 0 && bad_ < 0) bad_ = bad;
   }
   void interact(int k0, int k1) override {
+    if (noPenetration()) {
+      // mDBC keeps the exact search built at every interaction (prepareSearch), list or not.
+      const std::size_t layer = std::size_t(a_.dims.nx) * a_.dims.ny;
+      const cpu::ExactSearch& x = exact_;
+      noPenetrationShifts(a_.cview(), a_.size(), layer * k0, layer * k1, ghosts_, p_, noPen_,
+                          [&](const Vec4& pa, auto&& visit) {
+                            forEachExactNeighbour(x.spec, x.entries.data(), x.binStart.data(), pa, false, visit);
+                          });
+    }
     if (listBuilt_) return maxima_.merge(cpu::listInteract(a_.cview(), b_.posp.data(), a_.dims, list_, k0, k1, p_));
     if (exact()) return maxima_.merge(cpu::exactInteract(a_.cview(), b_.posp.data(), a_.dims, exact_, k0, k1, p_));
     maxima_.merge(cpu::interact(a_.cview(), b_.posp.data(), a_.dims, stencil_.data(), int(stencil_.size()), k0, k1, p_));
@@ -122,13 +143,14 @@ class CpuNgrid final : public NgridBackend {
   void integrate(int k0, int k1, const VerletStep& step) override {
     if (!a_.withPrev) throw std::logic_error("CPU backend: integrate() needs the Verlet memory (a WCSPH state)");
     const std::size_t layer = std::size_t(a_.dims.nx) * a_.dims.ny;
-    const long long bad = cpu::integrate(a_.view(), b_.posp.data(), layer * k0, layer * k1, step, p_);
+    const long long bad = cpu::integrate(a_.view(), b_.posp.data(), layer * k0, layer * k1, step, p_, noPenOrNull());
     if (bad >= 0 && bad_ < 0) bad_ = bad;
   }
   void integrateSymplectic(int k0, int k1, const SymplecticStage& stage) override {
     if (!a_.withPrev) throw std::logic_error("CPU backend: integrateSymplectic() needs the particles' memory (a WCSPH state)");
     const std::size_t layer = std::size_t(a_.dims.nx) * a_.dims.ny;
-    const long long bad = cpu::integrateSymplectic(a_.view(), b_.posp.data(), layer * k0, layer * k1, stage, p_);
+    const long long bad =
+        cpu::integrateSymplectic(a_.view(), b_.posp.data(), layer * k0, layer * k1, stage, p_, noPenOrNull());
     if (bad >= 0 && bad_ < 0) bad_ = bad;
   }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes, int k0, int k1) override {
@@ -217,6 +239,8 @@ class CpuNgrid final : public NgridBackend {
 
  private:
   bool exact() const { return search_.kind == NeighbourSearch::Grid; }
+  bool noPenetration() const { return p_.mdbcNoPenetration && !ghosts_.empty() && exact(); }
+  const Vec4* noPenOrNull() const { return noPenetration() && noPen_.size() == a_.size() ? noPen_.data() : nullptr; }
 
   SphParams p_{};
   GridSearch search_;
@@ -226,6 +250,7 @@ class CpuNgrid final : public NgridBackend {
   bool listBuilt_ = false;
   std::vector<Vec4> ghosts_;  // mDBC: ghost node offsets by boundary id (empty: DBC)
   bool mdbcCorrection_ = true;  // mDBC: the boundary densities from the ghost nodes before an interaction
+  std::vector<Vec4> noPen_;  // mDBC's penetration control: each cell's shift at the last interaction
   HostState a_, b_;
   long long bad_ = -1;
   StepMaxima maxima_;
@@ -268,6 +293,10 @@ class CpuUniform final : public UniformBackend {
       mdbcDensities(b_.view(), b_.size(), ghosts_, p_, [&](const Vec4& g, auto&& visit) {
         forEachUniformNeighbour(u_, start_.data(), end_.data(), g, [&](std::uint32_t n) { visit(std::size_t(n)); });
       });
+    if (noPenetration())
+      noPenetrationShifts(b_.cview(), b_.size(), 0, b_.size(), ghosts_, p_, noPen_, [&](const Vec4& pa, auto&& visit) {
+        forEachUniformNeighbour(u_, start_.data(), end_.data(), pa, [&](std::uint32_t n) { visit(std::size_t(n)); });
+      });
     maxima_.merge(cpu::uniformInteract(b_.cview(), res_.data(), b_.size(), u_, start_.data(), end_.data(), p_));
   }
   StepMaxima takeMaxima() override {
@@ -277,13 +306,13 @@ class CpuUniform final : public UniformBackend {
   }
   void integrate(const VerletStep& step) override {
     if (!b_.withPrev) throw std::logic_error("CPU comparator: integrate() needs the Verlet memory (a WCSPH state)");
-    const long long bad = cpu::integrate(b_.view(), res_.data(), 0, b_.size(), step, p_);
+    const long long bad = cpu::integrate(b_.view(), res_.data(), 0, b_.size(), step, p_, noPenOrNull());
     if (bad >= 0 && bad_ < 0) bad_ = bad;
     std::swap(a_, b_);
   }
   void integrateSymplectic(const SymplecticStage& stage) override {
     if (!b_.withPrev) throw std::logic_error("CPU comparator: integrateSymplectic() needs the particles' memory (a WCSPH state)");
-    const long long bad = cpu::integrateSymplectic(b_.view(), res_.data(), 0, b_.size(), stage, p_);
+    const long long bad = cpu::integrateSymplectic(b_.view(), res_.data(), 0, b_.size(), stage, p_, noPenOrNull());
     if (bad >= 0 && bad_ < 0) bad_ = bad;
     std::swap(a_, b_);
   }
@@ -303,8 +332,12 @@ class CpuUniform final : public UniformBackend {
   }
 
  private:
+  bool noPenetration() const { return p_.mdbcNoPenetration && !ghosts_.empty(); }
+  const Vec4* noPenOrNull() const { return noPenetration() && noPen_.size() == b_.size() ? noPen_.data() : nullptr; }
+
   SphParams p_{};
   UniformGridSpec u_{};
+  std::vector<Vec4> noPen_;  // mDBC's penetration control: each particle's shift at the last interaction
   StepMaxima maxima_;
   std::vector<Vec4> res_;
   std::vector<Vec4> ghosts_;  // mDBC: ghost node offsets by boundary id (empty: DBC)

@@ -34,13 +34,14 @@ long long forces(ConstStateView src, StateView dst, GridDims g, const CellOffset
 StepMaxima interact(ConstStateView src, Vec4* res, GridDims g, const CellOffset* stencil, int nStencil, int k0,
                     int k1, const SphParams& p);
 // WCSPH: one step of cells [c0, c1) of s (which carries the Verlet memory in prev), in place; returns
-// the first cell whose new state is not finite, or -1. Both searches use it.
+// the first cell whose new state is not finite, or -1. Both searches use it. noPen: mDBC's penetration
+// control, a shift per cell (kernels/mdbc_math.hpp), or null.
 long long integrate(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, const VerletStep& step,
-                    const SphParams& p);
+                    const SphParams& p, const Vec4* noPen = nullptr);
 // WCSPH, physics.integrator = "symplectic": one stage (predictor or corrector) of cells [c0, c1) of s
 // (its memory in prev), in place (kernels/symplectic_math.hpp); returns as integrate does.
 long long integrateSymplectic(StateView s, const Vec4* res, std::size_t c0, std::size_t c1,
-                              const SymplecticStage& stage, const SphParams& p);
+                              const SymplecticStage& stage, const SphParams& p, const Vec4* noPen = nullptr);
 
 // Probes: the two sums of every probe over cells [c0, c1) of s (kernels/probe_math.hpp).
 std::vector<double> probeSums(ConstStateView s, std::size_t c0, std::size_t c1, const std::vector<ProbePoint>& probes,

@@ -117,20 +117,20 @@ StepMaxima interact(ConstStateView src, Vec4* res, GridDims g, const CellOffset*
 }
 
 long long integrate(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, const VerletStep& step,
-                    const SphParams& p) {
+                    const SphParams& p, const Vec4* noPen) {
   long long bad = -1;
 #pragma omp parallel for schedule(static) reduction(max : bad)
   for (long long c = (long long)c0; c < (long long)c1; ++c)
-    if (!integrateCell(s, res, std::size_t(c), step, p)) bad = std::max(bad, c);
+    if (!integrateCell(s, res, std::size_t(c), step, p, noPen)) bad = std::max(bad, c);
   return bad;
 }
 
 long long integrateSymplectic(StateView s, const Vec4* res, std::size_t c0, std::size_t c1,
-                              const SymplecticStage& stage, const SphParams& p) {
+                              const SymplecticStage& stage, const SphParams& p, const Vec4* noPen) {
   long long bad = -1;
 #pragma omp parallel for schedule(static) reduction(max : bad)
   for (long long c = (long long)c0; c < (long long)c1; ++c)
-    if (!symplecticCell(s, res, std::size_t(c), stage, p)) bad = std::max(bad, c);
+    if (!symplecticCell(s, res, std::size_t(c), stage, p, noPen)) bad = std::max(bad, c);
   return bad;
 }
 

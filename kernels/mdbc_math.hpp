@@ -163,4 +163,69 @@ NGRID_HD void mdbcCell(StateView s, std::size_t c, const Vec4* ghost, const SphP
   statePressure(s.posp[c]) = taitPressure(rho, p);
 }
 
+// mDBC's penetration control (boundary.mdbc_no_penetration), as DualSPHysics 5.4 has it for its mDBC
+// (MDBC2_NoPen: JSphCpu::InteractionForcesFluid gathers it with ComputeNoPenVel, ComputeVerletVarsFluid
+// and ComputeSymplecticCorr apply it). For the fluid particle at pa moving with va, over its boundary
+// neighbours b closer than 1.25 dp that belong to a wall's first layer (the ghost offset |off| under
+// 1.75 dp) and whose normal n = off / |off| puts the particle within 0.75 |off| of b along it
+// (n . (pa - pb) < 0.75 |off|): on each axis a with |n_a| > 0.001 dp (and dr_a n_a < 0.75, in metres
+// as DualSPHysics tests it) where the particle moves towards the wall (va_a n_a < 0), b is counted and
+// adds -f va_a n_a^2, f = 3 - 4 max(|dr_a / n_a|, 0.25) (again in metres: at spacings under a metre
+// the ratio stays at 0.25 and f = 2, a reflection of the velocity towards the wall). The result's
+// axis a is the mean over the counted particles, w = 1 where any axis was counted (else all 0). Walls
+// are fixed (DualSPHysics subtracts a moving wall's velocity; ngrid's do not move).
+struct NoPenetrationSums {
+  float count[3] = {0, 0, 0}, shift[3] = {0, 0, 0};
+
+  NGRID_HD void add(const Vec4& pa, const Vec4& va, const Vec4& pb, const Vec4& off, const SphParams& p) {
+    const float drx = pa.x - pb.x, dry = pa.y - pb.y, drz = pa.z - pb.z;
+    const float rr2 = drx * drx + dry * dry + drz * drz, lim = 1.25f * p.dp;
+    if (!(rr2 < lim * lim)) return;
+    const float norm = sqrtf(off.x * off.x + off.y * off.y + off.z * off.z);
+    if (!(norm > 0.0f) || !(norm < 1.75f * p.dp)) return;
+    const float n[3] = {off.x / norm, off.y / norm, off.z / norm}, dr[3] = {drx, dry, drz}, v[3] = {va.x, va.y, va.z};
+    if (!(n[0] * drx + n[1] * dry + n[2] * drz < 0.75f * norm)) return;
+    for (int a = 0; a < 3; ++a) {
+      if (!(dr[a] * n[a] < 0.75f) || !(fabsf(n[a]) > 0.001f * p.dp)) continue;
+      if (!(v[a] * n[a] < 0.0f)) continue;  // not moving towards the wall
+      const float ratio = fmaxf(fabsf(dr[a] / n[a]), 0.25f), factor = -4.0f * ratio + 3.0f;
+      count[a] += 1.0f;
+      shift[a] -= factor * v[a] * n[a] * n[a];
+    }
+  }
+  NGRID_HD Vec4 result() const {
+    Vec4 r{0, 0, 0, 0};
+    float* out[3] = {&r.x, &r.y, &r.z};
+    for (int a = 0; a < 3; ++a)
+      if (count[a] > 0.0f) *out[a] = shift[a] / count[a], r.w = 1.0f;
+    return r;
+  }
+};
+
+// The penetration control's velocity shift of the particle in cell c of s (zero unless it is fluid),
+// over the candidates neighbours(pa, visit) lists, the ghost offsets by boundary id.
+template <class Neighbours>
+NGRID_HD Vec4 noPenetrationShift(ConstStateView s, std::size_t c, const Vec4* ghost, const SphParams& p,
+                                 Neighbours&& neighbours) {
+  const std::uint32_t id = s.id[c];
+  if (!isFluid(id, p)) return Vec4{0, 0, 0, 0};
+  const Vec4 pa = s.posp[c], va = s.veld[c];
+  NoPenetrationSums sums;
+  neighbours(pa, [&](std::size_t n) {
+    const std::uint32_t idn = s.id[n];
+    if (isBoundary(idn, p)) sums.add(pa, va, s.posp[n], ghost[idOf(idn) - p.nFluid], p);
+  });
+  return sums.result();
+}
+
+// Applied to a fluid particle's new velocity (and so its displacement) on each axis the shift names:
+// v_a = v^n_a + shift_a and the step's displacement v_a dt from the position at n, posN (DualSPHysics'
+// ComputeVerletVarsFluid and ComputeSymplecticCorr).
+NGRID_HD void applyNoPenetration(Vec4& pos, Vec4& vel, const Vec4& posN, const Vec4& velN, const Vec4& shift, float dt) {
+  if (!(shift.w > 0.0f)) return;
+  if (shift.x != 0.0f) vel.x = velN.x + shift.x, pos.x = posN.x + vel.x * dt;
+  if (shift.y != 0.0f) vel.y = velN.y + shift.y, pos.y = posN.y + vel.y * dt;
+  if (shift.z != 0.0f) vel.z = velN.z + shift.z, pos.z = posN.z + vel.z * dt;
+}
+
 }  // namespace ngrid

@@ -53,6 +53,7 @@ struct SphParams {
   int diffusionTerm = kDiffusionFourtakas;
   int boundaryModel = kBoundaryDbc;
   int mdbcExtrapolation = kMdbcPressureClone;
+  int mdbcNoPenetration = 0;  // mDBC: the penetration control (kernels/mdbc_math.hpp noPenetrationShift), 1 on
   float dp = 0;                 // the lattice spacing (m): mDBC's condition number is scaled by dp^2
   float kh = 0, invKh = 0;      // the smoothing length h (m; the support is 2h) and 1 / h
   float wendlandA = 0;          // 21 / (16 pi h^3): W = A (1 - q/2)^4 (2q + 1), q = r / h

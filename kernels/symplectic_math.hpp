@@ -27,6 +27,7 @@
 #include <cstdint>
 
 #include "excluded.hpp"
+#include "mdbc_math.hpp"
 #include "hd.hpp"
 #include "particle_fields.hpp"
 #include "particle_state.hpp"
@@ -98,15 +99,25 @@ NGRID_HD void symplecticCorrect(Vec4& pos, Vec4& vel, const Vec4& mem, const Vec
 // new state is not finite. Fillers and void cells stay as they are; a fluid particle whose corrected
 // density is out of range keeps the state it had and is excluded (kernels/excluded.hpp; DualSPHysics
 // tests RhopOut in ComputeSymplecticCorr).
+// noPen: mDBC's penetration control, each cell's shift (kernels/mdbc_math.hpp), or null; the
+// corrector applies it from the step's start, r^n = r^{n+1/2} - dt/2 v^n (DualSPHysics'
+// ComputeSymplecticCorr).
 NGRID_HD bool symplecticCell(StateView s, const Vec4* res, std::size_t c, const SymplecticStage& st,
-                             const SphParams& p) {
+                             const SphParams& p, const Vec4* noPen = nullptr) {
   const std::uint32_t id = s.id[c];
   if (isFiller(id, p)) return true;
   Vec4 pos = s.posp[c], vel = s.veld[c], mem = s.prev[c];
   if (st.part == kSymplecticPredictor) {
     symplecticPredict(pos, vel, mem, res[c], id, st, p);
   } else {
+    const Vec4 posHalf = pos;
     symplecticCorrect(pos, vel, mem, res[c], id, st, p);
+    if (noPen && isFluid(id, p)) {
+      const Vec4 posN{posHalf.x - mem.x * st.dtHalf, posHalf.y - mem.y * st.dtHalf, posHalf.z - mem.z * st.dtHalf, posHalf.w};
+      const float rho = vel.w;
+      applyNoPenetration(pos, vel, posN, mem, noPen[c], st.dt);
+      vel.w = rho;
+    }
     if (isFluid(id, p) && densityOut(stateDensity(vel), p)) {
       s.id[c] = excludedCode(id);
       return true;

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "excluded.hpp"
+#include "mdbc_math.hpp"
 #include "hd.hpp"
 #include "particle_fields.hpp"
 #include "ngrid_gather.hpp"
@@ -44,11 +45,19 @@ NGRID_HD void interactionCell(ConstStateView src, Vec4* res, std::size_t c, cons
 // One Verlet (or Euler) step of the particle in cell c, in place; returns false if its new state is
 // not finite. Fillers stay as they are; a fluid particle whose new density is out of range keeps the
 // state it had and is excluded (its id marked).
-NGRID_HD bool integrateCell(StateView s, const Vec4* res, std::size_t c, const VerletStep& step, const SphParams& p) {
+// noPen: mDBC's penetration control, each cell's shift (kernels/mdbc_math.hpp), or null.
+NGRID_HD bool integrateCell(StateView s, const Vec4* res, std::size_t c, const VerletStep& step, const SphParams& p,
+                            const Vec4* noPen = nullptr) {
   const std::uint32_t id = s.id[c];
   if (isFiller(id, p)) return true;
   Vec4 pos = s.posp[c], vel = s.veld[c], prev = s.prev[c];
+  const Vec4 posN = pos, velN = vel;
   verletParticle(pos, vel, prev, res[c], id, step, p);
+  if (noPen && isFluid(id, p)) {
+    const float rho = vel.w;
+    applyNoPenetration(pos, vel, posN, velN, noPen[c], step.dt);
+    vel.w = rho;
+  }
   if (isFluid(id, p) && densityOut(stateDensity(vel), p)) {
     s.id[c] = excludedCode(id);
     return true;

@@ -65,6 +65,7 @@ struct Scene {
   int boundaryLayers = 0;                     // 0: ceil(2h / dp - 1/2), the support behind a wall's face
   BoundaryModel boundaryModel = kBoundaryDbc;  // dbc | mdbc (kernels/sph_params.hpp)
   MdbcExtrapolation mdbcExtrapolation = kMdbcPressureClone;  // pressure_clone | gradient | shepard
+  bool mdbcNoPenetration = false;             // mdbc: DualSPHysics 5.4's penetration control (kernels/mdbc_math.hpp)
   bool allowThinBoundary = false;             // layers under the support, as DualSPHysics' single-layer tanks
   Lattice lattice = Lattice::Box;             // box | blocks (src/scene_choices.hpp); box: the faces below are moved onto it
 

@@ -285,6 +285,15 @@ void readBoundary(Reader& r, Scene& s) {
   if (r.present("boundary.mdbc_extrapolation") && s.boundaryModel != kBoundaryMdbc)
     fail(origin, "boundary.mdbc_extrapolation applies to boundary.model = \"mdbc\" only (this scene has \"" +
                      std::string(nameOf(s.boundaryModel)) + "\")");
+  s.mdbcNoPenetration = r.boolean("boundary.mdbc_no_penetration", s.mdbcNoPenetration);
+  if (s.mdbcNoPenetration && s.boundaryModel != kBoundaryMdbc)
+    fail(origin, "boundary.mdbc_no_penetration applies to boundary.model = \"mdbc\" only (this scene has \"" +
+                     std::string(nameOf(s.boundaryModel)) + "\")");
+  if (s.mdbcNoPenetration && s.integrator != Integrator::Symplectic)
+    fail(origin, "boundary.mdbc_no_penetration needs physics.integrator = \"symplectic\" (with \"" +
+                     std::string(nameOf(s.integrator)) +
+                     "\" the reflected velocity breaks the leapfrog's two sequences apart: the small dam break "
+                     "diverged at 0.21 s)");
 }
 
 void readSolids(Reader& r, Scene& s) {

@@ -288,6 +288,7 @@ SphParams makeSphParams(const Scene& s, const DerivedPhysics& d, std::uint32_t n
     p.viscosityModel = s.viscosityModel;
     p.boundaryModel = s.boundaryModel;
     p.mdbcExtrapolation = s.mdbcExtrapolation;
+    p.mdbcNoPenetration = s.mdbcNoPenetration ? 1 : 0;
     p.dp = float(s.spacing);
     p.diffusionTerm = s.densityDiffusion <= 0 ? kDiffusionNone : s.diffusionTerm;
     finishWcsphParams(p, d.kh, d.c0, s.alpha, s.kinematicViscosity, s.densityDiffusion);

@@ -90,6 +90,7 @@ nlohmann::json physicsJson(Simulation& sim) {
           {"boundary_model", nameOf(sc.boundaryModel)},
           {"mdbc_extrapolation",
            sc.boundaryModel == kBoundaryMdbc ? nlohmann::json(nameOf(sc.mdbcExtrapolation)) : nlohmann::json(nullptr)},
+          {"mdbc_no_penetration", sc.boundaryModel == kBoundaryMdbc ? nlohmann::json(sc.mdbcNoPenetration) : nlohmann::json(nullptr)},
           {"boundary_faces", sc.boundaryFaces},
           {"solids", sc.solids.size()},
           {"fluid_height", ph.fluidHeight}};

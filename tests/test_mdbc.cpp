@@ -130,5 +130,42 @@ TEST(Mdbc, GhostNodesMirrorWallsEdgesAndTheOpenFacesOfASolid) {
   EXPECT_NEAR(g[3].z, 0.02f, 1e-5f);
 }
 
+// DualSPHysics 5.4's penetration control (kernels/mdbc_math.hpp NoPenetrationSums): a fluid particle
+// moving towards a first-layer wall particle within reach has its velocity towards the wall reflected
+// (f = 2 at a spacing of a centimetre); moving away, beside a deeper layer, or too far, it is left alone.
+TEST(Mdbc, NoPenetrationReflectsOnlyTheVelocityTowardsAFirstLayerWallWithinReach) {
+  const SphParams p = params(kKernelWendland);
+  const Vec4 wall{0.0f, 0.0f, float(-0.5 * kDp), 0.0f};
+  const Vec4 first{0.0f, 0.0f, float(kDp), 0.0f}, third{0.0f, 0.0f, float(5 * kDp), 0.0f};  // offsets to the ghost
+  const Vec4 near{0.002f, 0.0f, float(0.2 * kDp), 0.0f};  // 0.7 dp above the wall particle (under 0.75)
+  auto shiftOf = [&](const Vec4& pa, const Vec4& va, const Vec4& off) {
+    NoPenetrationSums s;
+    s.add(pa, va, wall, off, p);
+    return s.result();
+  };
+  const Vec4 down = shiftOf(near, Vec4{0.3f, 0.1f, -0.5f, 1000.0f}, first);
+  EXPECT_EQ(down.w, 1.0f);
+  EXPECT_FLOAT_EQ(down.z, 1.0f) << "-f v n^2 with f = 2: the approach at 0.5 m/s reflected";
+  EXPECT_EQ(down.x, 0.0f) << "no normal component along x";
+  EXPECT_EQ(shiftOf(near, Vec4{0.0f, 0.0f, 0.5f, 1000.0f}, first).w, 0.0f) << "moving away";
+  EXPECT_EQ(shiftOf(near, Vec4{0.0f, 0.0f, -0.5f, 1000.0f}, third).w, 0.0f) << "a third-layer particle";
+  const Vec4 above{0.0f, 0.0f, float(0.3 * kDp), 0.0f};  // 0.8 dp above it: not yet within 0.75 of the normal
+  EXPECT_EQ(shiftOf(above, Vec4{0.0f, 0.0f, -0.5f, 1000.0f}, first).w, 0.0f) << "0.8 dp along the normal";
+  const Vec4 far{float(1.1 * kDp), 0.0f, float(0.1 * kDp), 0.0f};  // 0.6 dp along the normal, 1.25 dp away
+  EXPECT_EQ(shiftOf(far, Vec4{0.0f, 0.0f, -0.5f, 1000.0f}, first).w, 0.0f) << "beyond 1.25 dp";
+  // Two wall particles, one counted: the mean over the counted.
+  NoPenetrationSums two;
+  two.add(near, Vec4{0.0f, 0.0f, -0.5f, 1000.0f}, wall, first, p);
+  two.add(near, Vec4{0.0f, 0.0f, -0.5f, 1000.0f}, Vec4{0.0f, 0.0f, float(-2.5 * kDp), 0.0f}, first, p);
+  EXPECT_FLOAT_EQ(two.result().z, 1.0f);
+  // Applied: the new velocity is v^n plus the shift, the displacement that velocity times dt.
+  Vec4 pos{1, 2, 3, 7}, vel{9, 9, 9, 1000};
+  applyNoPenetration(pos, vel, Vec4{0, 0, 0.5f, 7}, Vec4{0.3f, 0.1f, -0.5f, 1000}, down, 0.01f);
+  EXPECT_FLOAT_EQ(vel.z, 0.5f);
+  EXPECT_FLOAT_EQ(pos.z, 0.505f);
+  EXPECT_EQ(vel.x, 9.0f) << "an axis without a shift keeps the integrator's value";
+  EXPECT_EQ(pos.w, 7.0f);
+}
+
 }  // namespace
 }  // namespace ngrid

@@ -211,6 +211,13 @@ TEST(SceneErrors, AStencilShorterThanTheSupportIsRefused) {
 }
 
 TEST(SceneErrors, BoundaryLayersThinnerThanTheSupportAreRefusedUnlessAllowed) {
+  expectError(kWcsph, {"boundary.mdbc_no_penetration=true"},
+              {"boundary.mdbc_no_penetration", "applies to boundary.model = \"mdbc\" only"});
+  expectError(kWcsph, {"boundary.model=\"mdbc\"", "boundary.mdbc_no_penetration=true"},
+              {"boundary.mdbc_no_penetration needs physics.integrator = \"symplectic\"", "\"verlet\""});
+  EXPECT_TRUE(parseScene(kWcsph, "test.toml",
+                         {"boundary.model=\"mdbc\"", "boundary.mdbc_no_penetration=true", "physics.integrator=\"symplectic\""})
+                  .mdbcNoPenetration);
   expectError(kWcsph, {"boundary.layers=1"}, {"boundary.layers = 1", "support", "boundary.allow_thin"});
   EXPECT_EQ(derivePhysics(parseScene(kWcsph, "test.toml", {"boundary.layers=1", "boundary.allow_thin=true"})).boundaryLayers, 1);
 }

@@ -249,7 +249,7 @@ Scene smallDamBreak() {
 }
 
 void damBreakLosesEnergyAndKeepsItsFluid(const std::string& name, const std::vector<std::string>& sets,
-                                         bool recall) {
+                                         bool recall, int passes = 1) {
   const std::string out = (std::filesystem::temp_directory_path() / name).string();
   std::filesystem::remove_all(out);
   std::filesystem::create_directories(out);
@@ -268,7 +268,7 @@ void damBreakLosesEnergyAndKeepsItsFluid(const std::string& name, const std::vec
   std::ifstream in(out + "/summary.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["physics"]["model"], "wcsph");
-  EXPECT_EQ(j["neighbour_passes_per_step"], 1);
+  EXPECT_EQ(j["neighbour_passes_per_step"], passes);
   const auto& series = j["series"];
   ASSERT_GE(series.size(), 20u);
   const double e0 = series[0]["total_energy"].get<double>();
@@ -287,6 +287,18 @@ void damBreakLosesEnergyAndKeepsItsFluid(const std::string& name, const std::vec
 
 TEST(DamBreak, LosesEnergyKeepsItsFluidInsideAndItsNeighbours) {
   damBreakLosesEnergyAndKeepsItsFluid("ngrid_test_wcsph_dam", {}, true);
+}
+
+// mDBC (pressure cloning, symplectic) with DualSPHysics 5.4's penetration control keeps every fluid
+// particle inside the same small dam break to 0.3 s; without the control fluid passes a wall plane
+// from 0.20 s, 18 particles at 0.30 s (measured 2026-12-25; with Verlet 119 by 0.5 s, and Verlet with
+// the control diverges, so it is refused). About 3 minutes of one core: two passes a step and mDBC's.
+TEST(DamBreak, ModifiedDbcWithThePenetrationControlKeepsItsFluidInside) {
+  damBreakLosesEnergyAndKeepsItsFluid("ngrid_test_wcsph_dam_nopen",
+                                      {"boundary.model=\"mdbc\"", "physics.integrator=\"symplectic\"",
+                                       "boundary.mdbc_no_penetration=true", "run.end_time=0.3",
+                                       "run.output_interval=0.01"},
+                                      false, 2);
 }
 
 }  // namespace
