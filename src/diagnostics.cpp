@@ -6,6 +6,11 @@
 
 namespace ngrid {
 
+const char* escapedWallName(int w) {
+  static const char* names[kEscapedWalls] = {"x-", "x+", "y-", "y+", "z-", "z+", "solids"};
+  return w >= 0 && w < kEscapedWalls ? names[w] : "?";
+}
+
 bool wallPlanesOf(const Scene* scene, WallPlanes& w) {
   w = WallPlanes{};
   if (!scene || scene->model != kModelWcsph) return true;

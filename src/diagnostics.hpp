@@ -33,6 +33,9 @@ Diagnostics computeDiagnostics(const HostState& s, const SphParams& p, const Sce
 // over the ranks.
 Diagnostics diagnosticsFromSums(const StateSums& sums, const SphParams& p);
 
+// The name of Diagnostics::escapedBy's wall w: the face as the scene names it ("x-" .. "z+"), or "solids".
+const char* escapedWallName(int w);
+
 // The scene's walls as the sums test them (none without a scene, or for the Mueller model); false
 // where they do not fit WallPlanes (more than kMaxWallSolids solids).
 bool wallPlanesOf(const Scene* scene, WallPlanes& out);

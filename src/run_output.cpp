@@ -64,11 +64,10 @@ void RunOutputs::output(bool snapshot) {
     }
     const Diagnostics& d = series_.back().diag;
     if (d.escaped > escapedMost_) {
-      static const char* names[kEscapedWalls] = {"x-", "x+", "y-", "y+", "z-", "z+", "solids"};
       std::string where;
       for (int w = 0; w < kEscapedWalls; ++w)
         if (d.escapedBy[std::size_t(w)] > 0)
-          where += (where.empty() ? "" : ", ") + std::string(names[w]) + " " + std::to_string(d.escapedBy[std::size_t(w)]);
+          where += (where.empty() ? "" : ", ") + std::string(escapedWallName(w)) + " " + std::to_string(d.escapedBy[std::size_t(w)]);
       std::fprintf(stderr,
                    "[ngrid] warning: %lld fluid particles past the wall planes at t = %.4f s (%s; the deepest %.3g m "
                    "past), the most so far (summary.json: escaped_by_wall)\n",

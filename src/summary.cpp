@@ -20,9 +20,8 @@ nlohmann::json provenanceJson(const std::string& commandLine) {
 namespace {
 // Diagnostics::escapedBy by name: the faces as the scene names them, then "solids".
 nlohmann::json escapedByWallJson(const Diagnostics& d) {
-  static const char* names[kEscapedWalls] = {"x-", "x+", "y-", "y+", "z-", "z+", "solids"};
   nlohmann::json o = nlohmann::json::object();
-  for (int w = 0; w < kEscapedWalls; ++w) o[names[w]] = d.escapedBy[std::size_t(w)];
+  for (int w = 0; w < kEscapedWalls; ++w) o[escapedWallName(w)] = d.escapedBy[std::size_t(w)];
   return o;
 }
 }  // namespace
