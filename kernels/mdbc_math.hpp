@@ -218,7 +218,8 @@ NGRID_HD Vec4 noPenetrationShift(ConstStateView s, std::size_t c, const Vec4* gh
   return sums.result();
 }
 
-// Applied to a fluid particle's new velocity (and so its displacement) on each axis the shift names:
+// Applied to a fluid particle's new velocity (and so its displacement) on each axis the shift names
+// (the density and pressure, w, untouched):
 // v_a = v^n_a + shift_a and the step's displacement v_a dt from the position at n, posN (DualSPHysics'
 // ComputeVerletVarsFluid and ComputeSymplecticCorr).
 NGRID_HD void applyNoPenetration(Vec4& pos, Vec4& vel, const Vec4& posN, const Vec4& velN, const Vec4& shift, float dt) {

@@ -27,7 +27,7 @@ NGRID_HD bool insideBlock(const double v[3], const Corner& lo, const Corner& hi)
 }
 
 // WallPlanes::crossedWall's answers: the six faces, then the solids.
-constexpr int kEscapedFaces = 6, kEscapedSolid = 6, kEscapedWalls = 7;
+constexpr int kEscapedSolid = 6, kEscapedWalls = 7;
 
 struct WallPlanes {
   bool active = false;

@@ -114,9 +114,7 @@ NGRID_HD bool symplecticCell(StateView s, const Vec4* res, std::size_t c, const 
     symplecticCorrect(pos, vel, mem, res[c], id, st, p);
     if (noPen && isFluid(id, p)) {
       const Vec4 posN{posHalf.x - mem.x * st.dtHalf, posHalf.y - mem.y * st.dtHalf, posHalf.z - mem.z * st.dtHalf, posHalf.w};
-      const float rho = vel.w;
       applyNoPenetration(pos, vel, posN, mem, noPen[c], st.dt);
-      vel.w = rho;
     }
     if (isFluid(id, p) && densityOut(stateDensity(vel), p)) {
       s.id[c] = excludedCode(id);

@@ -53,11 +53,7 @@ NGRID_HD bool integrateCell(StateView s, const Vec4* res, std::size_t c, const V
   Vec4 pos = s.posp[c], vel = s.veld[c], prev = s.prev[c];
   const Vec4 posN = pos, velN = vel;
   verletParticle(pos, vel, prev, res[c], id, step, p);
-  if (noPen && isFluid(id, p)) {
-    const float rho = vel.w;
-    applyNoPenetration(pos, vel, posN, velN, noPen[c], step.dt);
-    vel.w = rho;
-  }
+  if (noPen && isFluid(id, p)) applyNoPenetration(pos, vel, posN, velN, noPen[c], step.dt);
   if (isFluid(id, p) && densityOut(stateDensity(vel), p)) {
     s.id[c] = excludedCode(id);
     return true;

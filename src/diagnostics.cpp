@@ -15,12 +15,11 @@ bool wallPlanesOf(const Scene* scene, WallPlanes& w) {
   w = WallPlanes{};
   if (!scene || scene->model != kModelWcsph) return true;
   w.active = true;
-  static const char* lowerName[3] = {"x-", "y-", "z-"};
-  static const char* upperName[3] = {"x+", "y+", "z+"};
+  // Face 2a is axis a's lower, 2a + 1 its upper (WallPlanes::crossedWall's numbering).
   for (const std::string& f : scene->boundaryFaces)
     for (int a = 0; a < 3; ++a) {
-      w.lower[a] = w.lower[a] || f == lowerName[a];
-      w.upper[a] = w.upper[a] || f == upperName[a];
+      w.lower[a] = w.lower[a] || f == escapedWallName(2 * a);
+      w.upper[a] = w.upper[a] || f == escapedWallName(2 * a + 1);
     }
   for (int a = 0; a < 3; ++a) {
     w.lo[a] = scene->boxMin[a];
