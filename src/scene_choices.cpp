@@ -38,7 +38,7 @@ constexpr Choice<MdbcExtrapolation> kMdbcExtrapolations[] = {
 constexpr Choice<Integrator> kIntegrators[] = {
     {Integrator::Verlet, "verlet", "Verlet with an Euler step every physics.verlet_steps (DualSPHysics' Verlet)"},
     {Integrator::Symplectic, "symplectic",
-     "symplectic position Verlet, predictor and corrector: two interactions a step (DualSPHysics' Symplectic); CPU"},
+     "symplectic position Verlet, predictor and corrector: two interactions a step (DualSPHysics' Symplectic)"},
 };
 
 constexpr Choice<Lattice> kLattices[] = {

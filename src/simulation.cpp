@@ -48,10 +48,6 @@ void refuseUnsupported(const Scene& scene, BackendKind kind, int ranks, Neighbou
       throw std::runtime_error(what + "needs an exact neighbour search around its ghost nodes: --neighbors grid "
                                       "(the default) or uniform, not " + std::string(nameOf(search)));
   }
-  if (scene.integrator == Integrator::Symplectic && kind == BackendKind::Cuda)
-    throw std::runtime_error("physics.integrator = \"symplectic\" runs on the CPU backend only for now (the CUDA "
-                             "backend integrates with Verlet): run with --backend cpu, or physics.integrator = "
-                             "\"verlet\"");
 }
 
 std::string Simulation::integrator() const { return phys_.wcsph ? nameOf(scene_.integrator) : nameOf(scene_.model); }

@@ -232,22 +232,24 @@ TEST(Symplectic, TheSceneKeyNamesItsValuesAndItsScope) {
   EXPECT_EQ(nameOf(Integrator::Symplectic), std::string("symplectic"));
 }
 
-TEST(Symplectic, TheCudaBackendRefusesItNamingTheKey) {
-  // No device needed: the refusal is decided before any backend is made.
+TEST(Symplectic, TheCudaBackendTakesItButNotWithMdbc) {
+  // No device needed: the refusals are decided before any backend is made. The CUDA backend runs the
+  // symplectic stages with DBC walls (tests/gpu/test_gpu_symplectic.cpp); mDBC stays CPU only, with
+  // either integrator, and says so.
   const Scene sym = defaultScene({"physics.integrator=symplectic"});
-  try {
-    refuseUnsupported(sym, BackendKind::Cuda, 1, NeighbourSearch::Grid);
-    ADD_FAILURE() << "no refusal";
-  } catch (const std::runtime_error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("physics.integrator = \"symplectic\" runs on the CPU backend only"), std::string::npos) << m;
-    EXPECT_NE(m.find("--backend cpu"), std::string::npos) << m;
-  }
+  for (NeighbourSearch s : {NeighbourSearch::Grid, NeighbourSearch::Uniform})
+    EXPECT_NO_THROW(refuseUnsupported(sym, BackendKind::Cuda, 1, s));
   EXPECT_NO_THROW(refuseUnsupported(sym, BackendKind::Cpu, 2, NeighbourSearch::Grid));
   EXPECT_NO_THROW(refuseUnsupported(defaultScene(), BackendKind::Cuda, 1, NeighbourSearch::Grid));
-  // mDBC's refusals, in the same place.
-  EXPECT_THROW(refuseUnsupported(defaultScene({"boundary.model=mdbc"}), BackendKind::Cuda, 1, NeighbourSearch::Grid),
-               std::runtime_error);
+  try {
+    refuseUnsupported(defaultScene({"boundary.model=mdbc", "physics.integrator=symplectic"}), BackendKind::Cuda, 1,
+                      NeighbourSearch::Grid);
+    ADD_FAILURE() << "no refusal of mDBC on CUDA";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("boundary.model = \"mdbc\" runs on the CPU backend only"), std::string::npos) << m;
+    EXPECT_NE(m.find("--backend cpu"), std::string::npos) << m;
+  }
 }
 
 }  // namespace

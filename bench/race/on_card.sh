@@ -21,7 +21,7 @@
 #           VALID_SCENE_ARGS to make_scene.py's (--lattice box), VALID_TAG to the run folders' names
 #           (validation/run.sh spheric2; probes, summary, result JSON kept)
 #   dsphvalid DualSPHysics 5.4 on SPHERIC 2 at each of DSPH_VALID_DPS (default 0.02), wall DSPH_VALID_WALL
-#           (default dbc), to DSPH_VALID_END s (default 6): validation/spheric2/dsph/run_case.sh (DSPH_DDT=3:
+#           (default dbc), to DSPH_VALID_END s (default 6): validation/spheric2/dsph/run_case.sh (DSPH_LAYERS=N: walls N deep; DSPH_VALID_TAG: the folders' suffix; DSPH_DDT=3:
 #           DensityDT 3)
 # Carry .device and .peer (../shared/peer); run bench/race/stamp_commit.sh here first, so that the
 # builds record the commit. Logs go under $OUT, the table last.
@@ -156,7 +156,7 @@ for ph in $phases; do
     dsphvalid)
       for dp in ${DSPH_VALID_DPS:-0.02}; do
         (( $(left) > 60 )) || break
-        d=$O/dsph_spheric2_dp${dp}_${DSPH_VALID_WALL:-dbc}
+        d=$O/dsph_spheric2_dp${dp}_${DSPH_VALID_WALL:-dbc}${DSPH_VALID_TAG:-}
         bash "$root/validation/spheric2/dsph/run_case.sh" $dp ${DSPH_VALID_WALL:-dbc} ${DSPH_VALID_END:-6} $d \
           $(( $(left) - 30 )) >$d.log 2>&1
         note "dsph spheric2 dp $dp: rc=$? $(tail -1 $d.log)"

@@ -408,6 +408,15 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     integrateCells(stateA(), b_.posp.get(), layer * std::size_t(k0), layer * std::size_t(k1), step, p_, bad_.get(),
                    ++call_, stream_.get());
   }
+  // The symplectic stages keep (v^n, rho^n) where the Verlet scheme keeps its memory.
+  void integrateSymplectic(int k0, int k1, const SymplecticStage& stage) override {
+    DeviceScope on(dev_.index);
+    if (!withPrev_) throw std::logic_error("CUDA backend: integrateSymplectic() needs the particles' memory (a WCSPH state)");
+    checkLayers("integrateSymplectic", k0, k1);
+    const std::size_t layer = layerCells(dims_);
+    integrateSymplecticCells(stateA(), b_.posp.get(), layer * std::size_t(k0), layer * std::size_t(k1), stage, p_,
+                             bad_.get(), ++call_, stream_.get());
+  }
 
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes, int k0, int k1) override {
     DeviceScope on(dev_.index);
@@ -593,6 +602,12 @@ class CudaUniform final : public OnDevice<UniformBackend> {
     DeviceScope on(dev_.index);
     if (!withPrev_) throw std::logic_error("CUDA comparator: integrate() needs the Verlet memory (a WCSPH state)");
     integrateCells(b_.view(), res_.get(), 0, n_, step, p_, bad_.get(), ++call_, stream_.get());
+    std::swap(a_, b_);
+  }
+  void integrateSymplectic(const SymplecticStage& stage) override {
+    DeviceScope on(dev_.index);
+    if (!withPrev_) throw std::logic_error("CUDA comparator: integrateSymplectic() needs the particles' memory (a WCSPH state)");
+    integrateSymplecticCells(b_.view(), res_.get(), 0, n_, stage, p_, bad_.get(), ++call_, stream_.get());
     std::swap(a_, b_);
   }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override {

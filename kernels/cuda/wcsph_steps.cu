@@ -20,6 +20,12 @@ __global__ void integrateKernel(StateView s, const Vec4* res, std::size_t c0, st
   if (c < c1 && !integrateCell(s, res, c, step, p)) markBad(bad, call, (long long)c);
 }
 
+__global__ void symplecticKernel(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, SymplecticStage stage,
+                                 SphParams p, BadFlags* bad, int call) {
+  const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  if (c < c1 && !symplecticCell(s, res, c, stage, p)) markBad(bad, call, (long long)c);
+}
+
 // Block (chunk b, probe q): the sums of probe q over cells [c0 + b kProbeChunk, ...), each thread's
 // cells in order, then a fixed tree over the threads.
 __global__ void probeKernel(ConstStateView s, std::size_t c0, std::size_t c1, const ProbePoint* probes, SphParams p,
@@ -77,6 +83,15 @@ void integrateCells(StateView s, const Vec4* res, std::size_t c0, std::size_t c1
   integrateKernel<<<blocksFor(c1 - c0, kIntegrateThreads), kIntegrateThreads, 0, st>>>(s, res, c0, c1, step, p, bad,
                                                                                       call);
   NGRID_CUDA_CHECK_LAUNCH("integrateKernel");
+}
+
+void integrateSymplecticCells(StateView s, const Vec4* res, std::size_t c0, std::size_t c1,
+                              const SymplecticStage& stage, const SphParams& p, BadFlags* bad, int call,
+                              cudaStream_t st) {
+  if (c1 <= c0) return;
+  symplecticKernel<<<blocksFor(c1 - c0, kIntegrateThreads), kIntegrateThreads, 0, st>>>(s, res, c0, c1, stage, p,
+                                                                                       bad, call);
+  NGRID_CUDA_CHECK_LAUNCH("symplecticKernel");
 }
 
 std::vector<double> ProbeSums::run(ConstStateView s, std::size_t c0, std::size_t c1,

@@ -10,6 +10,7 @@
 
 #include "device_support.cuh"
 #include "kernels/probe_math.hpp"
+#include "kernels/symplectic_math.hpp"
 #include "kernels/wcsph_math.hpp"
 
 namespace ngrid::cuda {
@@ -79,6 +80,13 @@ __device__ __forceinline__ void blockMaxima(StepMaxima m, float* scratch, unsign
 // in place (integrateCell); a cell whose new state is not finite is flagged in `bad` for call `call`.
 void integrateCells(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, const VerletStep& step,
                     const SphParams& p, BadFlags* bad, int call, cudaStream_t st);
+
+// One stage (predictor or corrector) of physics.integrator = "symplectic" for cells [c0, c1) of s (its
+// prev: the step's memory, v^n and rho^n) with their interaction results res, in place
+// (symplecticCell of kernels/symplectic_math.hpp, the CPU's arithmetic); flagged as integrateCells.
+void integrateSymplecticCells(StateView s, const Vec4* res, std::size_t c0, std::size_t c1,
+                              const SymplecticStage& stage, const SphParams& p, BadFlags* bad, int call,
+                              cudaStream_t st);
 
 // The two sums of every probe over cells [c0, c1) (addToProbe): one block per chunk of a fixed
 // number of cells and per probe, a fixed reduction tree in the block (double), the blocks' partial

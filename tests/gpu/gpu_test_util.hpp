@@ -15,6 +15,7 @@
 
 #include "kernels/cuda/cuda_backend.hpp"
 #include "kernels/host_state.hpp"
+#include "kernels/particle_code.hpp"
 
 namespace ngrid::gputest {
 
@@ -77,6 +78,17 @@ inline std::string describeCell(const HostState& s, long long c) {
     EXPECT_EQ(d_, -1) << "first difference at " << ::ngrid::gputest::describeCell((a), d_) << "\n vs     " \
                       << ::ngrid::gputest::describeCell((b), d_);                                          \
   } while (0)
+
+// Whether every active particle's position, pressure, velocity and density are finite.
+inline bool allFinite(const HostState& s) {
+  for (std::size_t c = 0; c < s.size(); ++c)
+    if (isActive(s.id[c], s.nReal)) {
+      const Vec4 p = s.posp[c], v = s.veld[c];
+      for (float f : {p.x, p.y, p.z, p.w, v.x, v.y, v.z, v.w})
+        if (!std::isfinite(f)) return false;
+    }
+  return true;
+}
 
 // The fast build's position check of one particle: over the three axes, the largest |a - b| over the
 // tolerance of 8 ulps of a's coordinate, plus rel times the step's displacement |a - x0|, plus floor (m).

@@ -347,16 +347,6 @@ TEST_F(GpuTest, FastBuildWcsphOneStepWithinTolerance) {
   }
 }
 
-bool allFinite(const HostState& s) {
-  for (std::size_t c = 0; c < s.size(); ++c)
-    if (isActive(s.id[c], s.nReal)) {
-      const Vec4 p = s.posp[c], v = s.veld[c];
-      for (float f : {p.x, p.y, p.z, p.w, v.x, v.y, v.z, v.w})
-        if (!std::isfinite(f)) return false;
-    }
-  return true;
-}
-
 // Over 200 steps of the dam break (from its placed start) the builds diverge by ulps that the flow
 // amplifies, so they are compared by statistics: no NaN or Inf, the mechanical energy within 1% of
 // the CPU's and never 1% above its start (the model loses energy), the kinetic energy within 5% of

@@ -8,7 +8,7 @@ peer code runs the case ngrid validates on, on the same card, with in-run gauges
 The frame, the tank, the column and the box are those of validation/spheric2/make_scene.py (x from the
 wall opposite the water, z up). The wall is laid the way DualSPHysics' own examples lay it: its boundary
 particles on the nominal faces of the tank and the box (GenCase's lattice, pointref at the origin), three
-layers deep (ngrid lays ceil(2h / dp - 1/2) = 3 at coefh 1), outward for the tank and inward for the box,
+layers deep (ngrid lays ceil(2h / dp - 1/2) = 3 at coefh 1; --layers N for another depth), outward for the tank and inward for the box,
 whose coordinates are rounded to the lattice as DualSPHysics' mDBC example of this case rounds them
 (`roundpos`). The fluid fills the void of the column's block, so its first layer stands dp off the walls'.
 
@@ -112,22 +112,22 @@ def gauges_xml(probes):
     return out
 
 
-def wall_box(mk, faces, lo, hi, outward):
-    """GenCase's boundary particles on the faces of [lo, hi], LAYERS deep (outward +1 or inward -1)."""
+def wall_box(mk, faces, lo, hi, outward, layers=LAYERS):
+    """GenCase's boundary particles on the faces of [lo, hi], `layers` deep (outward +1 or inward -1)."""
     pad = " " * 20
     return [pad + '<setmkbound mk="%d" />' % mk,
             pad + '<drawbox>',
             pad + '    <boxfill>%s</boxfill>' % faces,
             pad + '    <point x="%s" y="%s" z="%s" />' % tuple(f(c) for c in lo),
             pad + '    <size x="%s" y="%s" z="%s" />' % tuple(f(hi[a] - lo[a]) for a in range(3)),
-            pad + '    <layers vdp="%s" />' % ",".join(str(outward * k) for k in range(LAYERS)),
+            pad + '    <layers vdp="%s" />' % ",".join(str(outward * k) for k in range(layers)),
             pad + '</drawbox>']
 
 
-def case_xml(dp, wall, end, probes, box_lo, box_hi, ddt=2):
+def case_xml(dp, wall, end, probes, box_lo, box_hi, ddt=2, layers=LAYERS):
     mdbc = wall == "mdbc"
     tank_lo, tank_hi = TANK
-    pad = (LAYERS + 1) * dp
+    pad = (layers + 1) * dp
     L = []
     L.append('<?xml version="1.0" encoding="UTF-8" ?>')
     # (no double hyphen in an XML comment: the options are spelt without their dashes)
@@ -159,8 +159,8 @@ def case_xml(dp, wall, end, probes, box_lo, box_hi, ddt=2):
     L.append('                    <setshapemode>dp | bound</setshapemode>')
     L.append('                    <setdrawmode mode="full" />')
     # The tank's five walls, layers outward from its faces; the obstacle's five faces, layers inward.
-    L += wall_box(0, "bottom | left | right | front | back", tank_lo, tank_hi, 1)
-    L += wall_box(1, "top | left | right | front | back", box_lo, box_hi, -1)
+    L += wall_box(0, "bottom | left | right | front | back", tank_lo, tank_hi, 1, layers)
+    L += wall_box(1, "top | left | right | front | back", box_lo, box_hi, -1, layers)
     L.append('                    <setmkfluid mk="0" />')
     seed = tuple(0.5 * (COLUMN[0][a] + COLUMN[1][a]) for a in range(3))
     L.append('                    <fillbox x="%s" y="%s" z="%s">' % tuple(f(c) for c in seed))
@@ -204,6 +204,9 @@ def main():
     ap.add_argument("--ddt", type=int, choices=[2, 3], default=2,
                     help="DensityDT: 2 (Fourtakas, off beside a boundary: ngrid's \"fourtakas\") or 3 (Fourtakas "
                          "full, ngrid's \"fourtakas_full\"); default 2")
+    ap.add_argument("--layers", type=int, default=LAYERS,
+                    help="boundary layers of the tank and the box (ngrid's boundary.layers); default %d. DensityDT 3 "
+                         "wants walls 2h deep: 4 at coefh 1" % LAYERS)
     ap.add_argument("--out", required=True, help="the case definition to write (NAME_Def.xml)")
     ap.add_argument("--probes-json", help="where to write the probes' positions and the case's dp and h")
     a = ap.parse_args()
@@ -213,9 +216,12 @@ def main():
     if not a.out.endswith("_Def.xml"):
         print("make_case.py: --out must end in _Def.xml (GenCase's naming), got %s" % a.out, file=sys.stderr)
         return 2
+    if not (1 <= a.layers <= 8):
+        print("make_case.py: --layers %d is outside [1, 8]" % a.layers, file=sys.stderr)
+        return 2
     box_lo, box_hi, h, probes = geometry(a.dp)
     with open(a.out, "w") as fh:
-        fh.write(case_xml(a.dp, a.wall, a.end, probes, box_lo, box_hi, a.ddt))
+        fh.write(case_xml(a.dp, a.wall, a.end, probes, box_lo, box_hi, a.ddt, a.layers))
     if a.probes_json:
         with open(a.probes_json, "w") as fh:
             json.dump({"dp": a.dp, "h": h, "wall": a.wall, "box": [box_lo, box_hi], "probes": probes,

@@ -11,7 +11,8 @@
 # summary.json: compare.py's inputs). Exit 0 when the run finished and its files were written, 2 on
 # bad arguments, 3 when a tool failed or the limit stopped the run (whatever the gauges had written
 # by then is converted all the same). DSPH_DEVICE=-cpu runs it on the CPU (a local smoke test).
-# DSPH_DDT=3 writes DensityDT 3 (Fourtakas full, ngrid's "fourtakas_full"); default 2.
+# DSPH_DDT=3 writes DensityDT 3 (Fourtakas full, ngrid's "fourtakas_full"); default 2. DSPH_LAYERS=N lays
+# the walls N layers deep (make_case.py --layers; default 3).
 set -u
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)
 here="$root/validation/spheric2/dsph"
@@ -30,6 +31,7 @@ for f in DualSPHysics5.4_linux64 GenCase_linux64; do
 done
 c=$out/case
 python3 "$here/make_case.py" --dp "$dp" --wall "$wall" --end "$end" --out "$c/S2_Def.xml" --ddt "${DSPH_DDT:-2}" \
+  ${DSPH_LAYERS:+--layers "$DSPH_LAYERS"} \
   --probes-json "$c/probes.json" || exit 2
 t0=$(date +%s)
 (cd "$c" && "$out/bin/GenCase_linux64" S2_Def data/S2 -save:-vtkcells >gencase.log 2>&1) ||
