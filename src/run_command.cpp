@@ -166,10 +166,14 @@ SimulationOptions simulationOptions(const RunArgs& a, const Comm& comm) {
 void printWarnings(const Scene& scene, Simulation& sim) {
   const DerivedPhysics& ph = sim.physics();
   if (ph.wcsph && scene.boundaryModel == kBoundaryMdbc)
-    std::fprintf(stderr, "[ngrid] WARNING: boundary.model = \"mdbc\" (%s) is EXPERIMENTAL, CPU only and not yet "
-                         "validated: measured, fluid passes the wall planes in a dam break and still water is "
-                         "within 6%% of hydrostatic (README \"Physics\"); DBC is the validated wall model\n",
-                 nameOf(scene.mdbcExtrapolation));
+    std::fprintf(stderr, "[ngrid] WARNING: boundary.model = \"mdbc\" (%s) is EXPERIMENTAL and not yet validated: "
+                         "measured, fluid passes the wall planes in a dam break and still water is within 6%% of "
+                         "hydrostatic (README \"Physics\"); DBC is the validated wall model%s\n",
+                 nameOf(scene.mdbcExtrapolation),
+                 sim.backendKind() == BackendKind::Cuda
+                     ? ". On CUDA it is UNVERIFIED: its kernels (2026-12-25) have not yet run their GPU tests "
+                       "(tests/gpu/test_gpu_mdbc.cpp) on a card"
+                     : "");
   // DualSPHysics 5.4 gives the same advice when its DensityDT 3 meets walls thinner than the support.
   if (ph.wcsph && scene.diffusionTerm == kDiffusionFourtakasFull && scene.densityDiffusion > 0 &&
       ph.boundaryLayers * scene.spacing < ph.h * (1 - 1e-9))

@@ -34,13 +34,11 @@ int visibleGpus() {
 
 }  // namespace
 
-void refuseUnsupported(const Scene& scene, BackendKind kind, int ranks, NeighbourSearch search) {
+// Both backends run every model and wall; what is refused depends on the ranks and the search.
+void refuseUnsupported(const Scene& scene, BackendKind /*kind*/, int ranks, NeighbourSearch search) {
   if (scene.model != kModelWcsph) return;
   if (scene.boundaryModel == kBoundaryMdbc) {
     const std::string what = "boundary.model = \"mdbc\" ";
-    if (kind == BackendKind::Cuda)
-      throw std::runtime_error(what + "runs on the CPU backend only for now (the CUDA backend has DBC walls): "
-                                      "run with --backend cpu, or boundary.model = \"dbc\"");
     if (ranks > 1)
       throw std::runtime_error(what + "runs on one rank only for now (a ghost node's fluid can lie beyond the "
                                       "halo), not on " + std::to_string(ranks) + " ranks");
@@ -67,6 +65,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     kind = resolveBackend(opt.backend);
     refuseUnsupported(scene, kind, comm_.size, search_);
   });
+  kind_ = kind;
   stencil_ = buildStencil(scene_.stencil);
   const bool voidsWanted = scene_.voidCellsSet ? scene_.voidCells : traitsOf(search_).voidCells;
   voids_ = isNgrid() && phys_.wcsph && voidsWanted && (!scene_.boundaryFaces.empty() || !scene_.solids.empty());

@@ -140,6 +140,7 @@ class Simulation {
   std::size_t bytesPerParticle() const;  // device bytes of the state and search structures, per real particle
 
   const Comm& comm() const { return comm_; }
+  BackendKind backendKind() const { return kind_; }  // the backend this rank runs on
   NgridSolver* ngridSolver() { return ngrid_; }  // null for the comparator
   const SlabDecomposition& decomposition() const { return decomp_; }  // ngrid only
   int minLayers() const { return minLayers_; }
@@ -210,6 +211,7 @@ class Simulation {
   std::vector<RelayoutRecord> relayouts_;
   AdvanceSeconds advanceSeconds_;
   Comm comm_;
+  BackendKind kind_ = BackendKind::Cpu;
   int minLayers_ = 1;
   SlabDecomposition decomp_;
   NgridSolver* ngrid_ = nullptr;  // solver_, when it is the neighbourhood grid

@@ -5,6 +5,7 @@ add_library(ngrid_cuda STATIC
   gather.cu
   interaction.cu
   wcsph_steps.cu
+  mdbc_steps.cu
   uniform_search.cu
   exact_search.cu
   pair_list.cu

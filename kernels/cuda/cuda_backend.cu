@@ -11,6 +11,7 @@
 #include "pair_list.cuh"
 #include "placement.cuh"
 #include "gather.cuh"
+#include "mdbc_steps.cuh"
 #include "kernels/sort_keys.hpp"
 #include "sort_lines.cuh"
 #include "state_sums.cuh"
@@ -279,10 +280,19 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   }
 
   void prepareSearch() override {
-    if (!exactOn_ || listBuilt_) return;  // a built list stands for the search
+    if (!exactOn_) return;
+    if (listBuilt_ && !mdbc_.on()) return;  // a built list stands for the search
     DeviceScope on(dev_.index);
     exact_.build(constView(stateA()), dims_, p_, stream_.get());
+    // mDBC: every boundary particle held, from its ghost node (as the CPU's prepareSearch).
+    if (mdbc_.on() && mdbc_.correction) mdbcDensities(stateA(), dims_.cells(), mdbc_.get(), p_, candidates(), stream_.get());
   }
+  void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override {
+    if (!exactOn_) unsupportedFeature(device() + " with the paper's stencil", "mDBC walls (boundary.model = \"mdbc\")");
+    DeviceScope on(dev_.index);
+    mdbc_.set(ghosts, stream_.get());
+  }
+  void setMdbcCorrection(bool on) override { mdbc_.correction = on; }
 
   void buildPairList(int k0, int k1) override {
     if (!exactOn_ || !(search_.listSkin > 0)) throw std::logic_error("CUDA backend: a pair list without grid.list_skin");
@@ -395,6 +405,12 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
   void interact(int k0, int k1) override {
     DeviceScope on(dev_.index);
     checkLayers("interact", k0, k1);
+    if (noPenetration()) {
+      // mDBC keeps the exact search built at every interaction (prepareSearch), list or not.
+      const std::size_t layer = layerCells(dims_);
+      noPenetrationShifts(constView(stateA()), layer * std::size_t(k0), layer * std::size_t(k1), mdbc_.get(), p_,
+                          candidates(), mdbc_.shifts(dims_.cells()), stream_.get());
+    }
     if (listBuilt_) return list_.interact(a_.cview(), b_.posp.get(), dims_, k0, k1, p_, maxima_.get(), stream_.get());
     if (exactOn_) return exact_.interact(a_.cview(), b_.posp.get(), dims_, k0, k1, p_, maxima_.get(), stream_.get());
     gather_.interact(a_.cview(), b_.posp.get(), dims_, k0, k1, p_, maxima_.get(), stream_.get());
@@ -406,7 +422,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     checkLayers("integrate", k0, k1);
     const std::size_t layer = layerCells(dims_);
     integrateCells(stateA(), b_.posp.get(), layer * std::size_t(k0), layer * std::size_t(k1), step, p_, bad_.get(),
-                   ++call_, stream_.get());
+                   ++call_, stream_.get(), noPenetration() ? mdbc_.shifts(dims_.cells()) : nullptr);
   }
   // The symplectic stages keep (v^n, rho^n) where the Verlet scheme keeps its memory.
   void integrateSymplectic(int k0, int k1, const SymplecticStage& stage) override {
@@ -415,7 +431,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
     checkLayers("integrateSymplectic", k0, k1);
     const std::size_t layer = layerCells(dims_);
     integrateSymplecticCells(stateA(), b_.posp.get(), layer * std::size_t(k0), layer * std::size_t(k1), stage, p_,
-                             bad_.get(), ++call_, stream_.get());
+                             bad_.get(), ++call_, stream_.get(), noPenetration() ? mdbc_.shifts(dims_.cells()) : nullptr);
   }
 
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes, int k0, int k1) override {
@@ -516,7 +532,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
 
   std::size_t deviceBytes() const override {
     return a_.bytes() + b_.bytes() + sorter_.scratchBytes() + (exactOn_ ? exact_.deviceBytes() + list_.deviceBytes() : gather_.deviceBytes()) +
-           baseBytes() + order_.bytes();
+           baseBytes() + order_.bytes() + mdbc_.deviceBytes();
   }
 
   void synchronize() override {
@@ -531,8 +547,12 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
                                   ") outside the grid's " + std::to_string(dims_.nz));
   }
 
+  ExactCandidates candidates() const { return {exact_.spec(), exact_.sortedEntries(), exact_.binStarts()}; }
+  bool noPenetration() const { return p_.mdbcNoPenetration && mdbc_.on() && exactOn_; }
+
   Queue queue_;
   LineSorter sorter_;
+  DeviceGhosts mdbc_;
   bool placeOnDevice_ = true;  // GpuTuning::placeOnDevice
   GridGather gather_;
   ExactGather exact_;
@@ -596,18 +616,24 @@ class CudaUniform final : public OnDevice<UniformBackend> {
   void interact() override {
     DeviceScope on(dev_.index);
     if (!withPrev_) throw std::logic_error("CUDA comparator: interact() needs a WCSPH state (one with the Verlet memory)");
+    // mDBC: the boundary densities, then the penetration shifts, before the interaction (as the CPU's).
+    if (mdbc_.on() && mdbc_.correction) mdbcDensities(b_.view(), n_, mdbc_.get(), p_, candidates(), stream_.get());
+    if (noPenetration())
+      noPenetrationShifts(b_.cview(), 0, n_, mdbc_.get(), p_, candidates(), mdbc_.shifts(n_), stream_.get());
     search_.interact(b_.cview(), res_.get(), n_, p_, maxima_.get(), stream_.get());
   }
   void integrate(const VerletStep& step) override {
     DeviceScope on(dev_.index);
     if (!withPrev_) throw std::logic_error("CUDA comparator: integrate() needs the Verlet memory (a WCSPH state)");
-    integrateCells(b_.view(), res_.get(), 0, n_, step, p_, bad_.get(), ++call_, stream_.get());
+    integrateCells(b_.view(), res_.get(), 0, n_, step, p_, bad_.get(), ++call_, stream_.get(),
+                   noPenetration() ? mdbc_.shifts(n_) : nullptr);
     std::swap(a_, b_);
   }
   void integrateSymplectic(const SymplecticStage& stage) override {
     DeviceScope on(dev_.index);
     if (!withPrev_) throw std::logic_error("CUDA comparator: integrateSymplectic() needs the particles' memory (a WCSPH state)");
-    integrateSymplecticCells(b_.view(), res_.get(), 0, n_, stage, p_, bad_.get(), ++call_, stream_.get());
+    integrateSymplecticCells(b_.view(), res_.get(), 0, n_, stage, p_, bad_.get(), ++call_, stream_.get(),
+                             noPenetration() ? mdbc_.shifts(n_) : nullptr);
     std::swap(a_, b_);
   }
   std::vector<double> probeSums(const std::vector<ProbePoint>& probes) override {
@@ -619,12 +645,22 @@ class CudaUniform final : public OnDevice<UniformBackend> {
     return sums_.run(a_.cview(), 0, n_, walls, p_, stream_.get());
   }
 
+  void setBoundaryGhosts(const std::vector<Vec4>& ghosts) override {
+    DeviceScope on(dev_.index);
+    mdbc_.set(ghosts, stream_.get());
+  }
+  void setMdbcCorrection(bool on) override { mdbc_.correction = on; }
+
   std::size_t deviceBytes() const override {
-    return a_.bytes() + b_.bytes() + res_.bytes() + search_.deviceBytes() + baseBytes();
+    return a_.bytes() + b_.bytes() + res_.bytes() + search_.deviceBytes() + mdbc_.deviceBytes() + baseBytes();
   }
 
  private:
+  UniformCandidates candidates() const { return {search_.grid(), search_.cellStarts()}; }
+  bool noPenetration() const { return p_.mdbcNoPenetration && mdbc_.on(); }
+
   SphParams p_{};
+  DeviceGhosts mdbc_;
   UniformSearch search_;
   DeviceArray<Vec4> res_;
   std::size_t n_ = 0;

@@ -25,6 +25,7 @@ class ExactGather {
   // warp queues, interactFlat; not yet run on a card).
   void configure(const DeviceInfo& dev, const std::string& gather, const std::string& kernel);
   void setSpec(const ExactSearchSpec& s) { spec_ = s; }
+  const ExactSearchSpec& spec() const { return spec_; }
   // The search over every cell of the state (halo layers included): one synchronisation (the entry
   // count, for the sort).
   void build(ConstStateView s, GridDims g, const SphParams& p, cudaStream_t st);

@@ -22,6 +22,8 @@ class UniformSearch {
   // WCSPH: the interaction of the n sorted particles of src into res, the maxima into `maxima`.
   void interact(ConstStateView src, Vec4* res, std::size_t n, const SphParams& p, unsigned* maxima, cudaStream_t s);
   std::size_t deviceBytes() const;
+  const UniformGridSpec& grid() const { return u_; }
+  const std::uint32_t* cellStarts() const { return startEnd_.get(); }  // of the last build: cells + 1
   static std::size_t bytesPerParticle() { return 4 * sizeof(std::uint32_t); }
 
  private:

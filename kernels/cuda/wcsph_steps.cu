@@ -15,15 +15,15 @@ constexpr unsigned kProbeThreads = 256;
 constexpr std::size_t kProbeChunk = std::size_t(kProbeThreads) * 32;
 
 __global__ void integrateKernel(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, VerletStep step,
-                                SphParams p, BadFlags* bad, int call) {
+                                SphParams p, BadFlags* bad, int call, const Vec4* noPen) {
   const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (c < c1 && !integrateCell(s, res, c, step, p)) markBad(bad, call, (long long)c);
+  if (c < c1 && !integrateCell(s, res, c, step, p, noPen)) markBad(bad, call, (long long)c);
 }
 
 __global__ void symplecticKernel(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, SymplecticStage stage,
-                                 SphParams p, BadFlags* bad, int call) {
+                                 SphParams p, BadFlags* bad, int call, const Vec4* noPen) {
   const std::size_t c = c0 + std::size_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (c < c1 && !symplecticCell(s, res, c, stage, p)) markBad(bad, call, (long long)c);
+  if (c < c1 && !symplecticCell(s, res, c, stage, p, noPen)) markBad(bad, call, (long long)c);
 }
 
 // Block (chunk b, probe q): the sums of probe q over cells [c0 + b kProbeChunk, ...), each thread's
@@ -78,19 +78,19 @@ StepMaxima DeviceMaxima::take(cudaStream_t s) {
 }
 
 void integrateCells(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, const VerletStep& step,
-                    const SphParams& p, BadFlags* bad, int call, cudaStream_t st) {
+                    const SphParams& p, BadFlags* bad, int call, cudaStream_t st, const Vec4* noPen) {
   if (c1 <= c0) return;
   integrateKernel<<<blocksFor(c1 - c0, kIntegrateThreads), kIntegrateThreads, 0, st>>>(s, res, c0, c1, step, p, bad,
-                                                                                      call);
+                                                                                      call, noPen);
   NGRID_CUDA_CHECK_LAUNCH("integrateKernel");
 }
 
 void integrateSymplecticCells(StateView s, const Vec4* res, std::size_t c0, std::size_t c1,
                               const SymplecticStage& stage, const SphParams& p, BadFlags* bad, int call,
-                              cudaStream_t st) {
+                              cudaStream_t st, const Vec4* noPen) {
   if (c1 <= c0) return;
   symplecticKernel<<<blocksFor(c1 - c0, kIntegrateThreads), kIntegrateThreads, 0, st>>>(s, res, c0, c1, stage, p,
-                                                                                       bad, call);
+                                                                                       bad, call, noPen);
   NGRID_CUDA_CHECK_LAUNCH("symplecticKernel");
 }
 

@@ -78,15 +78,16 @@ __device__ __forceinline__ void blockMaxima(StepMaxima m, float* scratch, unsign
 
 // One step of cells [c0, c1) of s (its prev: the Verlet memory) with their interaction results res,
 // in place (integrateCell); a cell whose new state is not finite is flagged in `bad` for call `call`.
+// noPen: mDBC's penetration control, each cell's shift (kernels/cuda/mdbc_steps.cuh), or null.
 void integrateCells(StateView s, const Vec4* res, std::size_t c0, std::size_t c1, const VerletStep& step,
-                    const SphParams& p, BadFlags* bad, int call, cudaStream_t st);
+                    const SphParams& p, BadFlags* bad, int call, cudaStream_t st, const Vec4* noPen = nullptr);
 
 // One stage (predictor or corrector) of physics.integrator = "symplectic" for cells [c0, c1) of s (its
 // prev: the step's memory, v^n and rho^n) with their interaction results res, in place
 // (symplecticCell of kernels/symplectic_math.hpp, the CPU's arithmetic); flagged as integrateCells.
 void integrateSymplecticCells(StateView s, const Vec4* res, std::size_t c0, std::size_t c1,
                               const SymplecticStage& stage, const SphParams& p, BadFlags* bad, int call,
-                              cudaStream_t st);
+                              cudaStream_t st, const Vec4* noPen = nullptr);
 
 // The two sums of every probe over cells [c0, c1) (addToProbe): one block per chunk of a fixed
 // number of cells and per probe, a fixed reduction tree in the block (double), the blocks' partial

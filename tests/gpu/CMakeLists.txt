@@ -8,7 +8,8 @@ add_executable(ngrid_gpu_tests
   test_gpu_exact.cpp
   test_gpu_errors.cpp
   test_gpu_relayout.cpp
-  test_gpu_symplectic.cpp)
+  test_gpu_symplectic.cpp
+  test_gpu_mdbc.cpp)
 ngrid_floor_includes(ngrid_gpu_tests ${NGRID_ALL_FLOORS} tests)
 target_link_libraries(ngrid_gpu_tests PRIVATE ngrid_engine GTest::gtest GTest::gtest_main)
 target_compile_definitions(ngrid_gpu_tests PRIVATE NGRID_TEST_SCENES="${PROJECT_SOURCE_DIR}/scenes")

@@ -1,0 +1,117 @@
+// mDBC walls (boundary.model = "mdbc", kernels/mdbc_math.hpp) on the GPU against the CPU backend: the
+// default dam break at dp = 0.025 m, from the placed start with the fluid jittered by up to 0.2 dp, with
+// the exact grid (its pair list, and without a list) and with the comparator; each extrapolation, with
+// Verlet and with the symplectic integrator, and DualSPHysics 5.4's penetration control (symplectic).
+//
+// Reproducible build: every step's dt and the simulated time, and the state (boundary densities and
+// pressures from the ghost nodes, the Verlet or symplectic memory) bit for bit after several steps; and
+// the walls are mDBC's, not DBC's (the state parts from a DBC run's at the first step). Fast build: 100
+// steps by statistics (no bad cell, the energy within 1% of the CPU's, the kinetic energy within 5%).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "gpu_test_util.hpp"
+#include "src/diagnostics.hpp"
+#include "src/scene.hpp"
+#include "src/simulation.hpp"
+
+namespace ngrid::gputest {
+namespace {
+
+Simulation mdbcSim(const std::string& backend, const std::string& neighbors, const std::vector<std::string>& sets) {
+  std::vector<std::string> all{"physics.model=wcsph", "physics.spacing=0.025"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  SimulationOptions o;
+  o.backend = backend;
+  o.neighbors = neighbors;
+  return Simulation(defaultScene(all), o);
+}
+
+struct Case {
+  std::string neighbors;
+  std::vector<std::string> sets;
+};
+
+std::string describe(const Case& k) {
+  std::string s = k.neighbors;
+  for (const std::string& x : k.sets) s += ", " + x;
+  return s;
+}
+
+std::vector<Case> cases() {
+  const std::vector<std::string> grad = {"boundary.model=mdbc", "boundary.mdbc_extrapolation=gradient",
+                                         "physics.integrator=symplectic"};
+  const std::vector<std::string> clone = {"boundary.model=mdbc", "boundary.mdbc_extrapolation=pressure_clone"};
+  const std::vector<std::string> shep = {"boundary.model=mdbc", "boundary.mdbc_extrapolation=shepard"};
+  std::vector<std::string> noPen = grad;
+  noPen.push_back("boundary.mdbc_no_penetration=true");
+  std::vector<std::string> gradNoList = grad;
+  gradNoList.push_back("grid.list_skin=0");
+  return {{"grid", grad},    {"grid", clone},    {"grid", shep},       {"grid", noPen},
+          {"grid", gradNoList}, {"uniform", grad}, {"uniform", clone}, {"uniform", noPen}};
+}
+
+TEST_F(GpuTest, ReproducibleMdbcEqualsCpuForNSteps) {
+  SKIP_UNLESS_REPRODUCIBLE("the bit-equal mDBC state after N steps");
+  const int N = 20;
+  const std::vector<int> checked = {1, 2, 10, N};
+  for (const Case& k : cases()) {
+    SCOPED_TRACE(describe(k));
+    Simulation cpu = mdbcSim("cpu", k.neighbors, k.sets), gpu = mdbcSim("cuda", k.neighbors, k.sets);
+    const HostState start = jitteredFluid(cpu.fetch(), cpu.scene().spacing, 13);
+    cpu.restore(RunPoint{}, start);
+    gpu.restore(RunPoint{}, start);
+    // The same start with DBC walls: mDBC must change the first step (else the test could not fail).
+    std::vector<std::string> dbcSets;
+    for (const std::string& x : k.sets)
+      if (x.rfind("boundary.", 0) != 0) dbcSets.push_back(x);
+    Simulation dbc = mdbcSim("cuda", k.neighbors, dbcSets);
+    dbc.restore(RunPoint{}, start);
+    dbc.advance();
+    for (int step = 1; step <= N; ++step) {
+      cpu.advance();
+      gpu.advance();
+      SCOPED_TRACE("step " + std::to_string(step));
+      ASSERT_EQ(gpu.timeSteps().last, cpu.timeSteps().last) << "the step (from the interaction's maxima) differs";
+      ASSERT_EQ(gpu.time(), cpu.time());
+      if (std::find(checked.begin(), checked.end(), step) != checked.end()) {
+        const HostState a = cpu.fetch(), b = gpu.fetch();
+        ASSERT_EQ(a.dims, b.dims);
+        EXPECT_SAME_STATE(a, b);
+        if (step == 1) EXPECT_NE(firstDifference(dbc.fetch(), b), -1) << "mDBC's step equals DBC's";
+      }
+    }
+    EXPECT_EQ(gpu.solver().firstBadCell(), -1);
+    std::printf("[mdbc, %s] %d steps to t = %.9g s, bit for bit; %s\n", describe(k).c_str(), N, gpu.time(),
+                gpu.solver().device().c_str());
+  }
+}
+
+TEST_F(GpuTest, FastBuildMdbcLongRunStatistics) {
+  const int steps = 100;
+  for (const Case& k : cases()) {
+    if (k.sets.size() != 3) continue;  // the three base configurations of each search
+    SCOPED_TRACE(describe(k));
+    Simulation cpu = mdbcSim("cpu", k.neighbors, k.sets), gpu = mdbcSim("cuda", k.neighbors, k.sets);
+    for (int i = 0; i < steps; ++i) cpu.advance(), gpu.advance();
+    const HostState a = cpu.fetch(), b = gpu.fetch();
+    EXPECT_EQ(gpu.solver().firstBadCell(), -1);
+    EXPECT_TRUE(allFinite(b));
+    const Diagnostics da = computeDiagnostics(a, cpu.params()), db = computeDiagnostics(b, gpu.params());
+    std::printf("[mdbc long run, %s, %d steps] time cpu %.6g s gpu %.6g s; energy cpu %.6g J gpu %.6g J; "
+                "kinetic cpu %.4g J gpu %.4g J\n",
+                describe(k).c_str(), steps, cpu.time(), gpu.time(), da.total(), db.total(), da.kinetic, db.kinetic);
+    EXPECT_NEAR(db.total(), da.total(), 0.01 * std::fabs(da.total()));
+    ASSERT_GT(da.kinetic, 0.0);
+    EXPECT_NEAR(db.kinetic, da.kinetic, 0.05 * da.kinetic);
+    EXPECT_NEAR(gpu.time(), cpu.time(), 1e-3 * cpu.time());
+  }
+}
+
+}  // namespace
+}  // namespace ngrid::gputest
