@@ -15,26 +15,19 @@
 #include <string>
 #include <vector>
 
-#include "gpu_test_util.hpp"
-#include "src/diagnostics.hpp"
-#include "src/scene.hpp"
-#include "src/simulation.hpp"
+#include "gpu_run_checks.hpp"
 
 namespace ngrid::gputest {
 namespace {
 
 Simulation mdbcSim(const std::string& backend, const std::string& neighbors, const std::vector<std::string>& sets) {
-  std::vector<std::string> all{"physics.model=wcsph", "physics.spacing=0.025"};
-  all.insert(all.end(), sets.begin(), sets.end());
-  SimulationOptions o;
-  o.backend = backend;
-  o.neighbors = neighbors;
-  return Simulation(defaultScene(all), o);
+  return damBreak(backend, neighbors, sets);
 }
 
 struct Case {
   std::string neighbors;
   std::vector<std::string> sets;
+  bool fastToo = false;  // also in the fast build's long run
 };
 
 std::string describe(const Case& k) {
@@ -52,8 +45,9 @@ std::vector<Case> cases() {
   noPen.push_back("boundary.mdbc_no_penetration=true");
   std::vector<std::string> gradNoList = grad;
   gradNoList.push_back("grid.list_skin=0");
-  return {{"grid", grad},    {"grid", clone},    {"grid", shep},       {"grid", noPen},
-          {"grid", gradNoList}, {"uniform", grad}, {"uniform", clone}, {"uniform", noPen}};
+  return {{"grid", grad, true},       {"grid", clone, true},     {"grid", shep},
+          {"grid", noPen, true},      {"grid", gradNoList},      {"uniform", grad, true},
+          {"uniform", clone},         {"uniform", noPen}};
 }
 
 TEST_F(GpuTest, ReproducibleMdbcEqualsCpuForNSteps) {
@@ -95,21 +89,11 @@ TEST_F(GpuTest, ReproducibleMdbcEqualsCpuForNSteps) {
 TEST_F(GpuTest, FastBuildMdbcLongRunStatistics) {
   const int steps = 100;
   for (const Case& k : cases()) {
-    if (k.sets.size() != 3) continue;  // the three base configurations of each search
+    if (!k.fastToo) continue;
     SCOPED_TRACE(describe(k));
     Simulation cpu = mdbcSim("cpu", k.neighbors, k.sets), gpu = mdbcSim("cuda", k.neighbors, k.sets);
     for (int i = 0; i < steps; ++i) cpu.advance(), gpu.advance();
-    const HostState a = cpu.fetch(), b = gpu.fetch();
-    EXPECT_EQ(gpu.solver().firstBadCell(), -1);
-    EXPECT_TRUE(allFinite(b));
-    const Diagnostics da = computeDiagnostics(a, cpu.params()), db = computeDiagnostics(b, gpu.params());
-    std::printf("[mdbc long run, %s, %d steps] time cpu %.6g s gpu %.6g s; energy cpu %.6g J gpu %.6g J; "
-                "kinetic cpu %.4g J gpu %.4g J\n",
-                describe(k).c_str(), steps, cpu.time(), gpu.time(), da.total(), db.total(), da.kinetic, db.kinetic);
-    EXPECT_NEAR(db.total(), da.total(), 0.01 * std::fabs(da.total()));
-    ASSERT_GT(da.kinetic, 0.0);
-    EXPECT_NEAR(db.kinetic, da.kinetic, 0.05 * da.kinetic);
-    EXPECT_NEAR(gpu.time(), cpu.time(), 1e-3 * cpu.time());
+    expectStatisticallyClose(cpu, gpu, "mdbc long run, " + describe(k) + ", " + std::to_string(steps) + " steps");
   }
 }
 

@@ -16,22 +16,16 @@
 #include <string>
 #include <vector>
 
-#include "gpu_test_util.hpp"
-#include "src/diagnostics.hpp"
-#include "src/scene.hpp"
-#include "src/simulation.hpp"
+#include "gpu_run_checks.hpp"
 
 namespace ngrid::gputest {
 namespace {
 
 Simulation symplecticSim(const std::string& backend, const std::string& neighbors,
                          const std::vector<std::string>& sets = {}) {
-  std::vector<std::string> all{"physics.model=wcsph", "physics.spacing=0.025", "physics.integrator=symplectic"};
+  std::vector<std::string> all{"physics.integrator=symplectic"};
   all.insert(all.end(), sets.begin(), sets.end());
-  SimulationOptions o;
-  o.backend = backend;
-  o.neighbors = neighbors;
-  return Simulation(defaultScene(all), o);
+  return damBreak(backend, neighbors, all);
 }
 
 struct Case {
@@ -89,18 +83,9 @@ TEST_F(GpuTest, FastBuildSymplecticLongRunStatistics) {
     Simulation cpu = symplecticSim("cpu", k.neighbors, k.sets), gpu = symplecticSim("cuda", k.neighbors, k.sets);
     const double e0 = computeDiagnostics(cpu.fetch(), cpu.params()).total();
     for (int i = 0; i < steps; ++i) cpu.advance(), gpu.advance();
-    const HostState a = cpu.fetch(), b = gpu.fetch();
-    EXPECT_EQ(gpu.solver().firstBadCell(), -1);
-    EXPECT_TRUE(allFinite(b));
-    const Diagnostics da = computeDiagnostics(a, cpu.params()), db = computeDiagnostics(b, gpu.params());
-    std::printf("[symplectic long run, %s, %d steps] time cpu %.6g s gpu %.6g s; energy cpu %.6g J gpu %.6g J "
-                "(start %.6g J); kinetic cpu %.4g J gpu %.4g J\n",
-                k.name.c_str(), steps, cpu.time(), gpu.time(), da.total(), db.total(), e0, da.kinetic, db.kinetic);
-    EXPECT_NEAR(db.total(), da.total(), 0.01 * std::fabs(da.total()));
-    EXPECT_LE(db.total(), e0 + 0.01 * std::fabs(e0));
-    ASSERT_GT(da.kinetic, 0.0);
-    EXPECT_NEAR(db.kinetic, da.kinetic, 0.05 * da.kinetic);
-    EXPECT_NEAR(gpu.time(), cpu.time(), 1e-3 * cpu.time());
+    expectStatisticallyClose(cpu, gpu, "symplectic long run, " + k.name + ", " + std::to_string(steps) + " steps");
+    // The model loses energy: never 1% above the start.
+    EXPECT_LE(computeDiagnostics(gpu.fetch(), gpu.params()).total(), e0 + 0.01 * std::fabs(e0));
   }
 }
 
