@@ -56,7 +56,7 @@ class CpuNgrid final : public NgridBackend {
   }
   void prepareSearch() override {
     if (!exact()) return;
-    if (listBuilt_ && ghosts_.empty()) return;  // the list stands for the search
+    if (listBuilt_ && !mdbcNeedsSearch()) return;  // the list stands for the search
     cpu::buildExactSearch(a_.cview(), a_.dims, p_, exact_);
     if (ghosts_.empty() || !mdbcCorrection_) return;
     // mDBC: every boundary particle held (halo layers included).
@@ -240,6 +240,9 @@ class CpuNgrid final : public NgridBackend {
  private:
   bool exact() const { return search_.kind == NeighbourSearch::Grid; }
   bool noPenetration() const { return p_.mdbcNoPenetration && !ghosts_.empty() && exact(); }
+  // Whether this interaction's mDBC work searches around points (the ghost nodes' densities, or the
+  // penetration shifts): then the exact search is built even where a pair list stands for it.
+  bool mdbcNeedsSearch() const { return !ghosts_.empty() && (mdbcCorrection_ || noPenetration()); }
   const Vec4* noPenOrNull() const { return noPenetration() && noPen_.size() == a_.size() ? noPen_.data() : nullptr; }
 
   SphParams p_{};

@@ -281,7 +281,7 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
 
   void prepareSearch() override {
     if (!exactOn_) return;
-    if (listBuilt_ && !mdbc_.on()) return;  // a built list stands for the search
+    if (listBuilt_ && !mdbcNeedsSearch()) return;  // a built list stands for the search
     DeviceScope on(dev_.index);
     exact_.build(constView(stateA()), dims_, p_, stream_.get());
     // mDBC: every boundary particle held, from its ghost node (as the CPU's prepareSearch).
@@ -549,6 +549,8 @@ class CudaNgrid final : public OnDevice<NgridBackend> {
 
   ExactCandidates candidates() const { return {exact_.spec(), exact_.sortedEntries(), exact_.binStarts()}; }
   bool noPenetration() const { return p_.mdbcNoPenetration && mdbc_.on() && exactOn_; }
+  // As the CPU's: whether this interaction's mDBC work searches around points.
+  bool mdbcNeedsSearch() const { return mdbc_.on() && (mdbc_.correction || noPenetration()); }
 
   Queue queue_;
   LineSorter sorter_;
