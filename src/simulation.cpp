@@ -35,7 +35,7 @@ int visibleGpus() {
 }  // namespace
 
 // Both backends run every model and wall; what is refused depends on the ranks and the search.
-void refuseUnsupported(const Scene& scene, BackendKind /*kind*/, int ranks, NeighbourSearch search) {
+void refuseUnsupported(const Scene& scene, int ranks, NeighbourSearch search) {
   if (scene.model != kModelWcsph) return;
   if (scene.boundaryModel == kBoundaryMdbc) {
     const std::string what = "boundary.model = \"mdbc\" ";
@@ -52,7 +52,6 @@ std::string Simulation::integrator() const { return phys_.wcsph ? nameOf(scene_.
 
 Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     : scene_(scene), phys_(derivePhysics(scene)), step_(stepPolicyFor(scene_, phys_)), comm_(opt.comm) {
-  BackendKind kind = BackendKind::Cpu;
   collectively(comm_, [&] {
     balance_ = parseSlabBalance(opt.balance);
     if (opt.balanceEvery < 0)
@@ -62,10 +61,9 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     if (comm_.size > 1 && !traitsOf(search_).severalRanks)
       throw std::runtime_error("--neighbors uniform: the exact comparator runs on one rank only, not on " +
                                std::to_string(comm_.size) + " ranks; run it as a single process");
-    kind = resolveBackend(opt.backend);
-    refuseUnsupported(scene, kind, comm_.size, search_);
+    kind_ = resolveBackend(opt.backend);
+    refuseUnsupported(scene, comm_.size, search_);
   });
-  kind_ = kind;
   stencil_ = buildStencil(scene_.stencil);
   const bool voidsWanted = scene_.voidCellsSet ? scene_.voidCells : traitsOf(search_).voidCells;
   voids_ = isNgrid() && phys_.wcsph && voidsWanted && (!scene_.boundaryFaces.empty() || !scene_.solids.empty());
@@ -117,7 +115,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
   if (phys_.wcsph && scene_.boundaryModel == kBoundaryMdbc) ghosts = boundaryGhosts(scene_, s, params_.nFluid);
   if (!isNgrid()) {
     s.dims = {int(s.size()), 1, 1};
-    solver_ = makeUniformSolver(makeUniformBackend(kind, opt.device), params_,
+    solver_ = makeUniformSolver(makeUniformBackend(kind_, opt.device), params_,
                                 uniformGridFor(scene_, params_.h, margin));
     if (!ghosts.empty()) solver_->setBoundaryGhosts(ghosts);
     solver_->load(s);
@@ -127,7 +125,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
   // the NCCL transport refuses that). The backend first, then the transport on its device.
   const int localRank = comm_.size > 1 ? comm_.localRank() : 0;
   collectively(comm_, [&] {
-    const int gpus = kind == BackendKind::Cuda ? visibleGpus() : 0;
+    const int gpus = kind_ == BackendKind::Cuda ? visibleGpus() : 0;
     const int device = comm_.size > 1 && gpus > 0 ? localRank % gpus : opt.device;
     GpuTuning tuning;
     tuning.gather = nameOf(scene_.gpuGather);
@@ -137,7 +135,7 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& opt)
     tuning.listRoom = scene_.listRoom;
     tuning.placeOnDevice = scene_.relayoutOnDevice;
     tuning.transpositionRounds = scene_.gpuSortRounds;
-    std::unique_ptr<NgridBackend> backend = makeNgridBackend(kind, device, tuning);
+    std::unique_ptr<NgridBackend> backend = makeNgridBackend(kind_, device, tuning);
     std::unique_ptr<HaloTransport> transport = makeHaloTransport(opt.transport, comm_, gpus, gpus > 0 ? device : -1);
     auto solver = std::make_unique<NgridSolver>(comm_, std::move(backend), std::move(transport), params_, gridSearch_,
                                                 rz, opt.interiorChunks, opt.overlap);

@@ -85,10 +85,10 @@ struct AdvanceSeconds {
   double step = 0, finiteCheck = 0, layoutChecks = 0, rebalance = 0;
 };
 
-// What a backend of `kind` on `ranks` ranks with `search` cannot run of the scene (mDBC walls, the
-// symplectic integrator): throws, naming the key and what to run instead. Simulation's constructor
-// asks it first; it needs no device, so a CPU build can test the CUDA backend's refusals.
-void refuseUnsupported(const Scene& scene, BackendKind kind, int ranks, NeighbourSearch search);
+// What `ranks` ranks with `search` cannot run of the scene (mDBC walls on several ranks or without an
+// exact search; both backends run every model and wall): throws, naming the key and what to run
+// instead. Simulation's constructor asks it first; it needs no device.
+void refuseUnsupported(const Scene& scene, int ranks, NeighbourSearch search);
 
 class Simulation {
  public:

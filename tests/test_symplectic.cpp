@@ -232,26 +232,24 @@ TEST(Symplectic, TheSceneKeyNamesItsValuesAndItsScope) {
   EXPECT_EQ(nameOf(Integrator::Symplectic), std::string("symplectic"));
 }
 
-TEST(Symplectic, TheCudaBackendTakesItAndMdbcOnOneRank) {
-  // No device needed: the refusals are decided before any backend is made. The CUDA backend runs the
-  // symplectic stages and mDBC (tests/gpu/test_gpu_symplectic.cpp, test_gpu_mdbc.cpp); mDBC stays on
-  // one rank, on either backend, and says why.
+TEST(Symplectic, ItAndMdbcRunOnOneRankWithEitherExactSearch) {
+  // No device needed: the refusals are decided before any backend is made, and no longer depend on
+  // it (the CUDA backend runs the symplectic stages and mDBC: tests/gpu/test_gpu_symplectic.cpp,
+  // test_gpu_mdbc.cpp). mDBC stays on one rank and says why.
   const Scene sym = defaultScene({"physics.integrator=symplectic"});
   const Scene mdbc = defaultScene({"boundary.model=mdbc", "physics.integrator=symplectic"});
   for (NeighbourSearch s : {NeighbourSearch::Grid, NeighbourSearch::Uniform}) {
-    EXPECT_NO_THROW(refuseUnsupported(sym, BackendKind::Cuda, 1, s));
-    EXPECT_NO_THROW(refuseUnsupported(mdbc, BackendKind::Cuda, 1, s));
+    EXPECT_NO_THROW(refuseUnsupported(sym, 1, s));
+    EXPECT_NO_THROW(refuseUnsupported(mdbc, 1, s));
   }
-  EXPECT_NO_THROW(refuseUnsupported(sym, BackendKind::Cpu, 2, NeighbourSearch::Grid));
-  EXPECT_NO_THROW(refuseUnsupported(defaultScene(), BackendKind::Cuda, 1, NeighbourSearch::Grid));
-  for (BackendKind k : {BackendKind::Cpu, BackendKind::Cuda}) {
-    try {
-      refuseUnsupported(mdbc, k, 2, NeighbourSearch::Grid);
-      ADD_FAILURE() << "no refusal of mDBC on 2 ranks";
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("boundary.model = \"mdbc\" runs on one rank only"), std::string::npos)
-          << e.what();
-    }
+  EXPECT_NO_THROW(refuseUnsupported(sym, 2, NeighbourSearch::Grid));
+  EXPECT_NO_THROW(refuseUnsupported(defaultScene(), 1, NeighbourSearch::Grid));
+  try {
+    refuseUnsupported(mdbc, 2, NeighbourSearch::Grid);
+    ADD_FAILURE() << "no refusal of mDBC on 2 ranks";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("boundary.model = \"mdbc\" runs on one rank only"), std::string::npos)
+        << e.what();
   }
 }
 
