@@ -3,6 +3,7 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -24,6 +25,30 @@ inline Simulation damBreak(const std::string& backend, const std::string& neighb
   o.backend = backend;
   o.neighbors = neighbors;
   return Simulation(defaultScene(all), o);
+}
+
+// The reproducible build's side-by-side run: both from `start` (as from a checkpoint at step 0), n
+// steps, every step's dt and simulated time equal, and at the steps in `checked` the state with its
+// memory bit for bit, then onChecked(step, the GPU's state) for a test's own checks. A fatal failure
+// ends the run (the caller returns on HasFatalFailure()).
+template <class OnChecked>
+void stepSideBySide(Simulation& cpu, Simulation& gpu, const HostState& start, int n, const std::vector<int>& checked,
+                    OnChecked&& onChecked) {
+  cpu.restore(RunPoint{}, start);
+  gpu.restore(RunPoint{}, start);
+  for (int step = 1; step <= n; ++step) {
+    cpu.advance();
+    gpu.advance();
+    SCOPED_TRACE("step " + std::to_string(step));
+    ASSERT_EQ(gpu.timeSteps().last, cpu.timeSteps().last) << "the step (from the interactions' maxima) differs";
+    ASSERT_EQ(gpu.time(), cpu.time());
+    if (std::find(checked.begin(), checked.end(), step) == checked.end()) continue;
+    const HostState a = cpu.fetch(), b = gpu.fetch();
+    ASSERT_TRUE(a.withPrev && b.withPrev);
+    ASSERT_EQ(a.dims, b.dims);
+    EXPECT_SAME_STATE(a, b);
+    onChecked(step, b);
+  }
 }
 
 // After the same steps from the same start, the builds diverge by ulps the flow amplifies: no bad

@@ -9,7 +9,6 @@
 // steps by statistics (no bad cell, the energy within 1% of the CPU's, the kinetic energy within 5%).
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -19,10 +18,6 @@
 
 namespace ngrid::gputest {
 namespace {
-
-Simulation mdbcSim(const std::string& backend, const std::string& neighbors, const std::vector<std::string>& sets) {
-  return damBreak(backend, neighbors, sets);
-}
 
 struct Case {
   std::string neighbors;
@@ -56,30 +51,20 @@ TEST_F(GpuTest, ReproducibleMdbcEqualsCpuForNSteps) {
   const std::vector<int> checked = {1, 2, 10, N};
   for (const Case& k : cases()) {
     SCOPED_TRACE(describe(k));
-    Simulation cpu = mdbcSim("cpu", k.neighbors, k.sets), gpu = mdbcSim("cuda", k.neighbors, k.sets);
+    Simulation cpu = damBreak("cpu", k.neighbors, k.sets), gpu = damBreak("cuda", k.neighbors, k.sets);
     const HostState start = jitteredFluid(cpu.fetch(), cpu.scene().spacing, 13);
-    cpu.restore(RunPoint{}, start);
-    gpu.restore(RunPoint{}, start);
     // The same start with DBC walls: mDBC must change the first step (else the test could not fail).
     std::vector<std::string> dbcSets;
     for (const std::string& x : k.sets)
       if (x.rfind("boundary.", 0) != 0) dbcSets.push_back(x);
-    Simulation dbc = mdbcSim("cuda", k.neighbors, dbcSets);
+    Simulation dbc = damBreak("cuda", k.neighbors, dbcSets);
     dbc.restore(RunPoint{}, start);
     dbc.advance();
-    for (int step = 1; step <= N; ++step) {
-      cpu.advance();
-      gpu.advance();
-      SCOPED_TRACE("step " + std::to_string(step));
-      ASSERT_EQ(gpu.timeSteps().last, cpu.timeSteps().last) << "the step (from the interaction's maxima) differs";
-      ASSERT_EQ(gpu.time(), cpu.time());
-      if (std::find(checked.begin(), checked.end(), step) != checked.end()) {
-        const HostState a = cpu.fetch(), b = gpu.fetch();
-        ASSERT_EQ(a.dims, b.dims);
-        EXPECT_SAME_STATE(a, b);
-        if (step == 1) EXPECT_NE(firstDifference(dbc.fetch(), b), -1) << "mDBC's step equals DBC's";
-      }
-    }
+    const HostState dbcStep = dbc.fetch();
+    stepSideBySide(cpu, gpu, start, N, checked, [&](int step, const HostState& b) {
+      if (step == 1) EXPECT_NE(firstDifference(dbcStep, b), -1) << "mDBC's step equals DBC's";
+    });
+    if (HasFatalFailure()) return;
     EXPECT_EQ(gpu.solver().firstBadCell(), -1);
     std::printf("[mdbc, %s] %d steps to t = %.9g s, bit for bit; %s\n", describe(k).c_str(), N, gpu.time(),
                 gpu.solver().device().c_str());
@@ -91,7 +76,7 @@ TEST_F(GpuTest, FastBuildMdbcLongRunStatistics) {
   for (const Case& k : cases()) {
     if (!k.fastToo) continue;
     SCOPED_TRACE(describe(k));
-    Simulation cpu = mdbcSim("cpu", k.neighbors, k.sets), gpu = mdbcSim("cuda", k.neighbors, k.sets);
+    Simulation cpu = damBreak("cpu", k.neighbors, k.sets), gpu = damBreak("cuda", k.neighbors, k.sets);
     for (int i = 0; i < steps; ++i) cpu.advance(), gpu.advance();
     expectStatisticallyClose(cpu, gpu, "mdbc long run, " + describe(k) + ", " + std::to_string(steps) + " steps");
   }

@@ -9,10 +9,8 @@
 // 1% of the CPU's and never 1% above its start, the kinetic energy within 5%, the time within 1e-3).
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -50,21 +48,8 @@ TEST_F(GpuTest, ReproducibleSymplecticEqualsCpuForNSteps) {
     Simulation cpu = symplecticSim("cpu", k.neighbors, k.sets), gpu = symplecticSim("cuda", k.neighbors, k.sets);
     ASSERT_EQ(gpu.integrator(), "symplectic");
     const HostState start = jitteredFluid(cpu.fetch(), cpu.scene().spacing, 7);
-    cpu.restore(RunPoint{}, start);
-    gpu.restore(RunPoint{}, start);
-    for (int step = 1; step <= N; ++step) {
-      cpu.advance();
-      gpu.advance();
-      SCOPED_TRACE("step " + std::to_string(step));
-      ASSERT_EQ(gpu.timeSteps().last, cpu.timeSteps().last) << "the step (from both stages' maxima) differs";
-      ASSERT_EQ(gpu.time(), cpu.time());
-      if (std::find(checked.begin(), checked.end(), step) != checked.end()) {
-        const HostState a = cpu.fetch(), b = gpu.fetch();
-        ASSERT_TRUE(a.withPrev && b.withPrev);
-        ASSERT_EQ(a.dims, b.dims);
-        EXPECT_SAME_STATE(a, b);
-      }
-    }
+    stepSideBySide(cpu, gpu, start, N, checked, [](int, const HostState&) {});
+    if (HasFatalFailure()) return;
     // The step varied (the test would not see a wrong dt otherwise), and the particles moved.
     EXPECT_LT(cpu.timeSteps().min, cpu.timeSteps().max);
     EXPECT_EQ(gpu.timeSteps().min, cpu.timeSteps().min);
