@@ -74,8 +74,6 @@ def main():
     print("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for dp, until in WINDOWS:
         for label, run in runs(dp):
-            if dp != 0.007 and until == 1.5 and "DualSPHysics" in label and "DensityDT 2" not in label and False:
-                continue
             print(row(label, dp, until, run))
 
 
