@@ -167,7 +167,8 @@ void printWarnings(const Scene& scene, Simulation& sim) {
   const DerivedPhysics& ph = sim.physics();
   if (ph.wcsph && scene.boundaryModel == kBoundaryMdbc)
     std::fprintf(stderr, "[ngrid] WARNING: boundary.model = \"mdbc\" (%s) is EXPERIMENTAL and not yet validated: "
-                         "measured, fluid passes the wall planes in a dam break and still water is within 6%% of "
+                         "measured, without boundary.mdbc_no_penetration fluid passes the wall planes in a dam break, "
+                         "and still water is within 6%% of "
                          "hydrostatic (README \"Physics\"); DBC is the validated wall model%s\n",
                  nameOf(scene.mdbcExtrapolation),
                  sim.backendKind() == BackendKind::Cuda

@@ -122,8 +122,30 @@ DIFFUSION_LINES = {
 }
 
 
-def scene_text(dp=DEFAULT_DP, coefh=DEFAULT_COEFH, end_time=6.0, lattice="box", diffusion=DEFAULT_DIFFUSION):
+# ---- Walls. "dbc": dynamic boundary particles (Crespo et al. 2007), the scene's. "mdbc": modified DBC
+# ---- (English et al. 2022, Comp. Part. Mech. 9) as DualSPHysics 5.4 runs its mDBC example of this case
+# ---- (examples/mdbc/04_Dambreak: the gradient extrapolation of its slip mode 1, the symplectic
+# ---- integrator), with its penetration control (NoPenetration) on: without it ngrid's mDBC lets fluid
+# ---- past the walls (spheric2/results/2026-12-25i_cpu_mdbc_dp0.03/). With "mdbc" the default diffusion
+# ---- is DensityDT 3's, which that example uses, over DensityDT 2's (2026-12-25j_cpu_mdbc_dp0.03/).
+DEFAULT_WALLS = "dbc"
+WALL_LINES = {
+    "dbc": "",
+    "mdbc": ('model = "mdbc"                # modified DBC (English et al. 2022)\n'
+             'mdbc_extrapolation = "gradient"  # DualSPHysics 5.4\'s slip mode 1, its SPHERIC 2 example\'s\n'
+             'mdbc_no_penetration = true    # DualSPHysics 5.4\'s NoPenetration (needs the symplectic integrator)\n'),
+}
+INTEGRATOR_LINES = {
+    "dbc": "",
+    "mdbc": 'integrator = "symplectic"     # DualSPHysics\' mDBC examples; the penetration control needs it\n',
+}
+DEFAULT_DIFFUSION_FOR = {"dbc": DEFAULT_DIFFUSION, "mdbc": "fourtakas_full"}
+
+
+def scene_text(dp=DEFAULT_DP, coefh=DEFAULT_COEFH, end_time=6.0, lattice="box", diffusion=None,
+               walls=DEFAULT_WALLS):
     h = smoothing_length(dp, coefh)
+    diffusion = diffusion or DEFAULT_DIFFUSION_FOR[walls]
     tank, water, box = geometry(dp, lattice)
     diffusion_lines = DIFFUSION_LINES[diffusion]
     lattice_line = ('lattice = "box"               # one lattice for fluid, walls and box: the faces below are on it\n'
@@ -142,7 +164,7 @@ max = {vec(tank[1])}
 
 [boundary]                    # every wall but the top (z+), the engine's default, written out
 faces = ["x-", "x+", "y-", "y+", "z-"]
-{lattice_line}
+{lattice_line}{WALL_LINES[walls]}
 [[fluid]]                     # the water column, 1.228 x 1.0 x 0.55 m, at the far end (x = 1.992 to 3.22)
 min = {vec(water[0])}
 max = {vec(water[1])}
@@ -162,7 +184,7 @@ alpha = 0.01                  # DualSPHysics' advice for near-irrotational flow;
                               # (nu = 1e-6 m^2/s) is physics.viscosity_model = "laminar", a variant to try
 {diffusion_lines}density_diffusion = 0.1       # Fourtakas et al. 2019, delta = 0.1
 cfl = 0.2
-density_out_min = 700.0       # DualSPHysics' RhopOut, on by default there: a fluid particle whose density
+{INTEGRATOR_LINES[walls]}density_out_min = 700.0       # DualSPHysics' RhopOut, on by default there: a fluid particle whose density
 density_out_max = 1300.0      # leaves [700, 1300] is excluded (dp 0.01 blew up at 4.35 s without it)
 
 [run]
@@ -194,16 +216,20 @@ def main(argv=None):
                     help="boundary.lattice: box (the default: one lattice from the tank's corner, every face "
                          "moved onto it, as GenCase lays a case) or blocks (each block on its own lattice, the "
                          "layout before 2026-12-25)")
-    ap.add_argument("--diffusion", choices=tuple(DIFFUSION_LINES), default=DEFAULT_DIFFUSION,
+    ap.add_argument("--diffusion", choices=tuple(DIFFUSION_LINES), default=None,
                     help="physics.density_diffusion_term: fourtakas (off beside a boundary, DualSPHysics' "
                          "DensityDT=2) or fourtakas_full (on over fluid pairs everywhere, DensityDT=3); "
-                         f"default {DEFAULT_DIFFUSION}")
+                         f"default {DEFAULT_DIFFUSION} with --walls dbc, fourtakas_full with --walls mdbc")
+    ap.add_argument("--walls", choices=tuple(WALL_LINES), default=DEFAULT_WALLS,
+                    help="the wall model: dbc (the default, validated) or mdbc (experimental: modified DBC as "
+                         "DualSPHysics 5.4's SPHERIC 2 example, gradient extrapolation, its penetration control, "
+                         "symplectic)")
     a = ap.parse_args(argv)
     if not (a.dp > 0 and a.dp < 0.161 / 2):
         ap.error(f"--dp {a.dp}: must be > 0 and resolve the 0.161 m box (dp < 0.08)")
     if not (a.coefh > 0) or not (a.end_time > 0):
         ap.error("--coefh and --end-time must be > 0")
-    sys.stdout.write(scene_text(a.dp, a.coefh, a.end_time, a.lattice, a.diffusion))
+    sys.stdout.write(scene_text(a.dp, a.coefh, a.end_time, a.lattice, a.diffusion, a.walls))
 
 
 if __name__ == "__main__":

@@ -298,6 +298,25 @@ def spheric2_scene_names_its_density_diffusion():
 
 
 @test
+def spheric2_scene_walls_mdbc_is_the_screened_configuration():
+    import tomllib
+    make = os.path.join(VAL, "spheric2", "make_scene.py")
+    run = lambda *a: subprocess.run([PY, make, "--dp", "0.02", *a], capture_output=True, text=True, check=True).stdout
+    dbc, mdbc = tomllib.loads(run()), tomllib.loads(run("--walls", "mdbc"))
+    assert "model" not in dbc["boundary"] and "integrator" not in dbc["physics"], "dbc: the engine's defaults"
+    assert mdbc["boundary"]["model"] == "mdbc" and mdbc["boundary"]["mdbc_extrapolation"] == "gradient"
+    assert mdbc["boundary"]["mdbc_no_penetration"] is True and mdbc["physics"]["integrator"] == "symplectic"
+    assert mdbc["physics"]["density_diffusion_term"] == "fourtakas_full", "mdbc's default diffusion: DensityDT 3"
+    two = tomllib.loads(run("--walls", "mdbc", "--diffusion", "fourtakas"))
+    assert two["physics"]["density_diffusion_term"] == "fourtakas", "--diffusion still decides"
+    for k in ("model", "mdbc_extrapolation", "mdbc_no_penetration"):
+        del mdbc["boundary"][k]
+    del mdbc["physics"]["integrator"], mdbc["physics"]["density_diffusion_term"], dbc["physics"]["density_diffusion_term"]
+    assert mdbc == dbc, "--walls changes nothing but the wall model, the integrator and the default diffusion"
+    assert subprocess.run([PY, make, "--walls", "mdbc2"], capture_output=True).returncode == 2
+
+
+@test
 def spheric2_box_lattice_puts_every_face_on_the_tanks_lattice():
     import tomllib
     dp = 0.007
