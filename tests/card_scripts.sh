@@ -78,6 +78,8 @@ expectDry bench/race/run_race.sh --codes grid-direct --dps 0.002 --steps 7 -- "g
   "grid-direct_0002/log" "--steps 7"
 expectDry validation/run_on_card.sh --runs "still_water 0.02 0.5" -- "valid_still_water_0.02/run" \
   "run.end_time=0.5" "physics.spacing=0.02" "still_water/compare.py"
+expectDry validation/run_on_card.sh --runs "spheric2 0.02 0.5" --scene-args "--walls mdbc" -- \
+  "make_scene.py --walls mdbc" "valid_spheric2_0.02/run"
 
 # A stand-in ngrid: writes a summary.json into --out (exit FAKE_RC, default 0).
 fake=$work/build-cuda
@@ -144,6 +146,12 @@ for f in v2/valid_still_water_0.02/run/summary_until_0.0100.json v2/valid_still_
   v3/valid_still_water_0.02/run/summary.json v3/valid_still_water_0.02/scene.toml; do
   [[ -e $work/$f ]] || fail "run_on_card.sh left no $f"
 done
+
+# SPHERIC 2's scene takes --scene-args (python3 with tomllib writes it; the stand-in runs it).
+OUT=$work/v4 bash "$repo/validation/run_on_card.sh" --runs "spheric2 0.04 0.1" --state "$work/state4" --no-compare \
+  --budget 120 --scene-args "--walls mdbc" >"$work/v4.log" 2>&1 || fail "run_on_card.sh --scene-args: $(cat "$work/v4.log")"
+grep -q '^model = "mdbc"' "$work/v4/valid_spheric2_0.04/scene.toml" ||
+  fail "--scene-args \"--walls mdbc\" did not reach the scene: $(head -20 "$work/v4/valid_spheric2_0.04/scene.toml")"
 
 # A failing item: exit 1, the failure in the table; an item the budget does not cover is skipped.
 OUT=$work/failing FAKE_RC=3 bash "$repo/bench/gpu/run_bench.sh" --budget 100 snapshots tables >"$work/failing.log" 2>&1

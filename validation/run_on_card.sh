@@ -35,6 +35,8 @@ usage: validation/run_on_card.sh [options]
   --checkpoint-every S   simulated seconds between checkpoints (default 0.25)
   --set KEY=VALUE  passed to every run (ngrid run --set; repeatable), e.g. --set 'run.neighbors="uniform"';
                    give the same in every call of a chain
+  --scene-args "ARGS"  added to validation/spheric2/make_scene.py's arguments for SPHERIC 2's scene, e.g.
+                   --scene-args "--walls mdbc" (the scene is written once, in the run's first call)
 EOF
 }
 
@@ -44,6 +46,7 @@ state=${VALID_STATE:-/tmp/ngrid-valid}
 every=${VALID_CHECKPOINT_EVERY:-0.25}
 backend=${VALID_BACKEND:-cuda}
 sets=()
+scene_args=()
 card_options run_on_card.sh "$@"
 set -- "${CARD_ARGS[@]+"${CARD_ARGS[@]}"}"
 while [[ $# -gt 0 ]]; do
@@ -60,6 +63,10 @@ while [[ $# -gt 0 ]]; do
     --checkpoint-every)
       [[ $# -ge 2 && $2 =~ ^[0-9]*\.?[0-9]+$ ]] || card_usage_error "--checkpoint-every needs a number of seconds"
       every=$2
+      shift ;;
+    --scene-args)
+      [[ $# -ge 2 ]] || card_usage_error "--scene-args needs a value"
+      read -ra scene_args <<<"$2"
       shift ;;
     --set)
       [[ $# -ge 2 && $2 == *=* ]] || card_usage_error "--set needs KEY=VALUE"
@@ -98,13 +105,13 @@ validRun() {
   local scene=$home/scene.toml run=$home/run
   local status=none simulated=0 restart=()
   if [[ $CARD_DRY == 1 ]]; then
-    echo "[dry-run] mkdir -p $run; the scene into $scene (once)"
+    echo "[dry-run] mkdir -p $run; the scene into $scene (once${scene_args[*]:+: make_scene.py ${scene_args[*]}})"
   else
     mkdir -p "$run" "$dir/run" || { card_result "valid $c dp $dp" 3 "no state folder $home"; return; }
     if [[ ! -s $scene ]]; then
       if [[ $c == spheric2 ]]; then
         # One scene per dp: the pressure probes sit 1.5 h off the box's faces (make_scene.py says why).
-        python3 validation/spheric2/make_scene.py --dp "$dp" >"$scene" || { card_result "valid $c dp $dp" 4 "no scene"; return; }
+        python3 validation/spheric2/make_scene.py --dp "$dp" "${scene_args[@]+"${scene_args[@]}"}" >"$scene" || { card_result "valid $c dp $dp" 4 "no scene"; return; }
       else
         cp "validation/$c/$c.toml" "$scene"
       fi
