@@ -16,6 +16,7 @@ import screen_table  # noqa: E402  (validation/spheric2/screen_table.py)
 
 RUNS = [(label, dp, os.path.join(HERE, f"{tag}_dp{dp}"))
         for dp in (0.04, 0.03) for label, tag in (("DBC (the scene)", "dbc"), ("**--walls mdbc**", "mdbc"))]
+RUNS.insert(2, ("--walls mdbc, boundary.layers = 4", 0.04, os.path.join(HERE, "mdbc4l_dp0.04")))
 
 if __name__ == "__main__":
     screen_table.main(RUNS)
